@@ -13,13 +13,33 @@
 //! [`Error`] that names the problem. Names follow MATLAB and python-control.
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod controller;
+pub mod discretize;
 pub mod error;
+pub mod expm;
+pub mod freqresp;
+pub mod interconnect;
 pub mod linalg;
+pub mod lyapunov;
 pub mod model;
+pub mod norms;
+pub mod schur;
+pub mod simulate;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod transfer;
 
+pub use analysis::*;
 pub use controller::*;
+pub use discretize::*;
 pub use error::{Error, Result};
+pub use expm::*;
+pub use freqresp::*;
+pub use interconnect::*;
+pub use lyapunov::*;
 pub use model::*;
+pub use norms::*;
+pub use schur::*;
+pub use simulate::*;
+pub use transfer::*;
