@@ -1,0 +1,127 @@
+//! Transport delay of strip thickness, tracked by material position.
+//!
+//! # What it solves
+//! The thickness that arrives at a point a distance `d` downstream of a roll
+//! bite at time t is the thickness that left the bite when the strip length
+//! passed through it was x(t) − d (x = ∫V_out dt). With constant speed this is
+//! the delay d/V_out of SPEC §6; with varying speed it stays exact.
+//!
+//! # Method
+//! A ring buffer of (x, value) samples pushed once per time step; a tap keeps
+//! a cursor that only moves forward (x(t) − d is non-decreasing), so a lookup
+//! is O(1) amortised, with linear interpolation between samples. No allocation
+//! after construction.
+//!
+//! # Errors
+//! [`MillError::DelayOverflow`] when the requested position is older than the
+//! buffer (the strip slowed to below the speed the buffer was sized for).
+
+use crate::error::{MillError, Result};
+
+/// Ring buffer of (position, value) samples.
+#[derive(Debug, Clone)]
+pub(crate) struct DelayLine {
+    x: Vec<f64>,
+    v: Vec<f64>,
+    /// Number of samples pushed in total.
+    count: usize,
+    name: &'static str,
+}
+
+impl DelayLine {
+    /// A line of `cap` samples prefilled with a steady history: value `v0`
+    /// at positions spaced by `dx` up to `x_now`.
+    pub(crate) fn new(name: &'static str, cap: usize, x_now: f64, dx: f64, v0: f64) -> Self {
+        let cap = cap.max(4);
+        let mut line = Self {
+            x: vec![0.0; cap],
+            v: vec![0.0; cap],
+            count: 0,
+            name,
+        };
+        for k in 0..cap {
+            line.push(x_now - dx * (cap - 1 - k) as f64, v0);
+        }
+        line
+    }
+
+    #[inline]
+    pub(crate) fn push(&mut self, x: f64, v: f64) {
+        let cap = self.x.len();
+        let k = self.count % cap;
+        self.x[k] = x;
+        self.v[k] = v;
+        self.count += 1;
+    }
+
+    /// Value at position `target` through `tap` (cursor = absolute sample index).
+    #[inline]
+    pub(crate) fn lookup(&self, tap: &mut usize, target: f64) -> Result<f64> {
+        let cap = self.x.len();
+        let oldest = self.count - cap;
+        if *tap < oldest {
+            *tap = oldest;
+        }
+        let newest = self.count - 1;
+        if target <= self.x[*tap % cap] {
+            if *tap == oldest && target < self.x[oldest % cap] {
+                return Err(MillError::DelayOverflow {
+                    what: self.name,
+                    capacity: cap,
+                });
+            }
+            // cursor may have to go back a little (speed reversal is not
+            // physical, but interpolation must stay exact)
+            while *tap > oldest && target < self.x[*tap % cap] {
+                *tap -= 1;
+            }
+        }
+        while *tap < newest && self.x[(*tap + 1) % cap] <= target {
+            *tap += 1;
+        }
+        let (x0, v0) = (self.x[*tap % cap], self.v[*tap % cap]);
+        if *tap == newest {
+            return Ok(v0);
+        }
+        let (x1, v1) = (self.x[(*tap + 1) % cap], self.v[(*tap + 1) % cap]);
+        let s = if x1 > x0 {
+            (target - x0) / (x1 - x0)
+        } else {
+            0.0
+        };
+        Ok(v0 + s * (v1 - v0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_speed_is_pure_delay() {
+        // speed 2 mm per step, delay 10 mm = 5 steps
+        let mut l = DelayLine::new("t", 32, 0.0, 2.0, 1.0);
+        let mut tap = 0;
+        let mut x = 0.0;
+        for k in 1..40 {
+            x += 2.0;
+            l.push(x, k as f64);
+            let got = l.lookup(&mut tap, x - 10.0).unwrap();
+            let want = if k > 5 { (k - 5) as f64 } else { 1.0 };
+            assert!((got - want).abs() < 1e-12, "k={k} got={got}");
+        }
+        // half-sample interpolation
+        let v = l.lookup(&mut tap, x - 9.0).unwrap();
+        assert!((v - 34.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn overflow_is_an_error() {
+        let l = DelayLine::new("t", 8, 0.0, 1.0, 0.0);
+        let mut tap = 0;
+        assert!(matches!(
+            l.lookup(&mut tap, -100.0),
+            Err(MillError::DelayOverflow { .. })
+        ));
+    }
+}

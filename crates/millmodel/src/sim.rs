@@ -1,0 +1,570 @@
+//! Nonlinear N-stand tandem cold mill simulator.
+//!
+//! # What it solves
+//! The mill of seed 003 §2 (and seed 001 §2): per stand the gaugemeter
+//! equation h = P/K + S + e with Hill's force and Hitchcock's radius
+//! ([`RollGap`]), Bland–Ford forward slip, mass flow H·V_in = h·V_out,
+//! V_out = (1 + f)·V_R; the inter-stand unit tensions
+//! dτ_b,i/dt = (E/L)·(V_in,i − V_out,i−1) (seed 003 eq. 4); first-order gap
+//! servo (T_s) and roll-speed (T_v) actuators (seed 001 eqs. 4, 5); the load
+//! cell / housing lag T_p (seed 001 eq. 3); transport delays of thickness
+//! from stand to stand and to the exit gauges, tracked by material position.
+//!
+//! # Method
+//! Fixed step Δt (2 ms by default). Inputs are held over a step
+//! (zero-order hold). The ODE state (gaps, roll speeds, tensions, load-cell
+//! or housing forces) is advanced by classical RK4; at every RK4 stage each
+//! stand's algebraic bite (h, P, R', f) is solved by Newton–Raphson
+//! (seed 003 Fig. 2, steps 1–4), warm-started from the previous solution, so
+//! the exit thickness follows the tensions within the step (index-1 DAE).
+//! Assumptions of seed 003 §2.2: the back tension of stand 1 and the front
+//! tension of the last stand are fixed; τ_b,i = τ_f,i−1.
+//!
+//! Housing models: [`HousingModel::Rigid`] (default; seed 003: h solved
+//! from the force at every instant, the load cell measures the force through a
+//! first-order lag T_p) and [`HousingModel::FirstOrder`] (seed 001 eq. 3: the
+//! force transmitted through the housing P follows the bite force P_A with
+//! T_p, h = S + P/K + e explicitly), the latter matching the 4th-order model.
+//!
+//! # Numerical aspects
+//! No allocation per step (all buffers sized at construction). RK4 is
+//! stable for the tension loop (time constants tens of ms) at Δt = 2 ms; the
+//! FirstOrder housing mode needs Δt ≲ T_p.
+//!
+//! # Errors
+//! Bite errors of [`RollGap::solve_exit`] ([`MillError::CannotReduce`],
+//! [`MillError::NoConvergence`], [`MillError::TensionExceedsYield`],
+//! [`MillError::ForceLimit`]), [`MillError::DelayOverflow`],
+//! [`MillError::NonFinite`].
+//!
+//! # References
+//! Seed 003 §2.1–2.2 eqs. (1)–(5), Fig. 2; seed 001 §2 eqs. (3)–(9).
+
+use crate::delay::DelayLine;
+use crate::error::{MillError, Result};
+use crate::params::MillParams;
+use crate::rolling::{Bite, BiteConditions, NewtonSettings, RollGap};
+use crate::setup::OperatingPoint;
+
+/// How the housing (mill stretch) responds to the bite force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HousingModel {
+    /// Stretch follows the bite force instantly (seed 003); the load cell
+    /// reads the force through a lag T_p.
+    #[default]
+    Rigid,
+    /// The housing force follows the bite force with time constant T_p
+    /// (seed 001 eq. 3); h = S + P/K + e.
+    FirstOrder,
+}
+
+/// Simulator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct SimSettings {
+    /// Time step Δt, s (2 ms: seed 003's sampling time).
+    pub dt: f64,
+    /// Housing model.
+    pub housing: HousingModel,
+    /// Newton–Raphson settings for the exit thickness.
+    pub newton: NewtonSettings,
+    /// Delay buffers cover the set-up delays times this factor (the strip may
+    /// slow down by this factor before [`MillError::DelayOverflow`]).
+    pub delay_margin: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            dt: 0.002,
+            housing: HousingModel::Rigid,
+            newton: NewtonSettings::default(),
+            delay_margin: 3.0,
+        }
+    }
+}
+
+impl SimSettings {
+    /// Sets the time step (s).
+    pub fn with_dt(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+    /// Sets the housing model.
+    pub fn with_housing(mut self, housing: HousingModel) -> Self {
+        self.housing = housing;
+        self
+    }
+    /// Sets the Newton settings.
+    pub fn with_newton(mut self, newton: NewtonSettings) -> Self {
+        self.newton = newton;
+        self
+    }
+}
+
+/// Inputs of the mill, held over one step. Absolute values (not deviations).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MillInputs {
+    /// Roll-gap command S_p per stand, mm.
+    pub gap: Vec<f64>,
+    /// Roll-speed command V_p per stand, mm/s.
+    pub speed: Vec<f64>,
+    /// Entry thickness of stand 1, mm.
+    pub entry_thickness: f64,
+    /// Roll eccentricity e per stand (added to the loaded gap), mm.
+    pub eccentricity: Vec<f64>,
+    /// Friction multiplier per stand (1 = nominal μ), dimensionless.
+    pub friction_scale: Vec<f64>,
+    /// Deformation-resistance multiplier per stand (1 = nominal), dimensionless.
+    pub resistance_scale: Vec<f64>,
+}
+
+/// Everything the simulator computes at the current time (absolute values).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MillOutputs {
+    /// Exit thickness h per stand (at the roll bite), mm.
+    pub exit_thickness: Vec<f64>,
+    /// Entry thickness H per stand (at the roll bite), mm.
+    pub entry_thickness: Vec<f64>,
+    /// Exit-gauge reading per stand (h transported to the gauge), mm.
+    pub gauge: Vec<f64>,
+    /// Roll force at the bite P per stand, kN.
+    pub force: Vec<f64>,
+    /// Load-cell force per stand, kN (lagged by T_p in the Rigid housing model).
+    pub load_cell: Vec<f64>,
+    /// Unloaded roll gap S per stand (actuator output), mm.
+    pub gap: Vec<f64>,
+    /// Roll speed V_R per stand, mm/s.
+    pub roll_speed: Vec<f64>,
+    /// Strip exit speed V_out per stand, mm/s.
+    pub exit_speed: Vec<f64>,
+    /// Strip entry speed V_in per stand, mm/s.
+    pub entry_speed: Vec<f64>,
+    /// Forward slip f per stand, dimensionless.
+    pub forward_slip: Vec<f64>,
+    /// Deformed roll radius R' per stand, mm.
+    pub deformed_radius: Vec<f64>,
+    /// Unit tensions, kgf/mm², N + 1 values (index i = back tension of stand i).
+    pub tensions: Vec<f64>,
+}
+
+impl MillOutputs {
+    fn zeros(n: usize) -> Self {
+        let z = vec![0.0; n];
+        Self {
+            exit_thickness: z.clone(),
+            entry_thickness: z.clone(),
+            gauge: z.clone(),
+            force: z.clone(),
+            load_cell: z.clone(),
+            gap: z.clone(),
+            roll_speed: z.clone(),
+            exit_speed: z.clone(),
+            entry_speed: z.clone(),
+            forward_slip: z.clone(),
+            deformed_radius: z,
+            tensions: vec![0.0; n + 1],
+        }
+    }
+}
+
+/// The nonlinear mill simulator.
+///
+/// ```
+/// use millmodel::{MillParams, Simulator, SimSettings};
+/// let mut sim = Simulator::new(&MillParams::default(), SimSettings::default()).unwrap();
+/// let h0 = sim.outputs().exit_thickness[0];
+/// sim.inputs_mut().gap[0] += 0.1; // +0.1 mm stand-1 gap step
+/// for _ in 0..250 { sim.step().unwrap(); }
+/// let dh = sim.outputs().exit_thickness[0] - h0;
+/// assert!(dh > 0.025 && dh < 0.055);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    n: usize,
+    settings: SimSettings,
+    setup: OperatingPoint,
+    gaps: Vec<RollGap>,
+    modulus: Vec<f64>, // kN/mm
+    ts: Vec<f64>,
+    tv: Vec<f64>,
+    tp: Vec<f64>,
+    e_over_l: f64,
+    stand_distance: f64,
+    gauge_distance: Vec<f64>,
+    /// fixed tensions at both ends, kgf/mm²
+    tension_in: f64,
+    tension_out: f64,
+    frozen: Vec<bool>,
+    inputs: MillInputs,
+    time: f64,
+    // ODE state: [S (n), V (n), τ (n-1), P (n)]
+    y: Vec<f64>,
+    k: [Vec<f64>; 4],
+    ytmp: Vec<f64>,
+    bites: Vec<Bite>,
+    entry: Vec<f64>,
+    v_out: Vec<f64>,
+    v_in: Vec<f64>,
+    pos: Vec<f64>,
+    pos_inc: Vec<f64>,
+    lines: Vec<DelayLine>,
+    entry_taps: Vec<usize>,
+    gauge_taps: Vec<usize>,
+    out: MillOutputs,
+}
+
+impl Simulator {
+    /// A simulator at the set-up of `p` (steady state).
+    pub fn new(p: &MillParams, settings: SimSettings) -> Result<Self> {
+        let setup = OperatingPoint::with_settings(p, &settings.newton)?;
+        Self::from_setup(p, setup, settings)
+    }
+
+    /// A simulator at a given operating point (computed from `p`).
+    pub fn from_setup(
+        p: &MillParams,
+        setup: OperatingPoint,
+        settings: SimSettings,
+    ) -> Result<Self> {
+        if !(settings.dt.is_finite() && settings.dt > 0.0) {
+            return Err(MillError::InvalidParameter {
+                what: "SimSettings::dt".into(),
+                detail: format!("must be finite and > 0, got {}", settings.dt),
+            });
+        }
+        if !(settings.delay_margin.is_finite() && settings.delay_margin >= 1.0) {
+            return Err(MillError::InvalidParameter {
+                what: "SimSettings::delay_margin".into(),
+                detail: format!("must be ≥ 1, got {}", settings.delay_margin),
+            });
+        }
+        let n = p.n_stands();
+        if setup.stands.len() != n {
+            return Err(MillError::Length {
+                what: "operating point stands",
+                expected: n,
+                got: setup.stands.len(),
+            });
+        }
+        let gaps = (0..n)
+            .map(|i| RollGap::new(p, i))
+            .collect::<Result<Vec<_>>>()?;
+        let mut y = vec![0.0; 4 * n - 1];
+        for (i, s) in setup.stands.iter().enumerate() {
+            y[i] = s.gap;
+            y[n + i] = s.roll_speed;
+            y[3 * n - 1 + i] = s.bite.force;
+        }
+        for i in 1..n {
+            y[2 * n + i - 1] = setup.tensions[i];
+        }
+        let inputs = MillInputs {
+            gap: setup.stands.iter().map(|s| s.gap).collect(),
+            speed: setup.stands.iter().map(|s| s.roll_speed).collect(),
+            entry_thickness: setup.stands[0].entry,
+            eccentricity: vec![0.0; n],
+            friction_scale: vec![1.0; n],
+            resistance_scale: vec![1.0; n],
+        };
+        let dt = settings.dt;
+        let mut lines = Vec::with_capacity(n);
+        for (i, s) in setup.stands.iter().enumerate() {
+            let dmax = p.stand_distance.max(p.stands[i].gauge_distance);
+            let cap = (settings.delay_margin * dmax / (s.exit_speed * dt)).ceil() as usize + 8;
+            lines.push(DelayLine::new(
+                "thickness transport",
+                cap,
+                0.0,
+                s.exit_speed * dt,
+                s.exit,
+            ));
+        }
+        let bites = setup.stands.iter().map(|s| s.bite).collect();
+        let mut sim = Self {
+            n,
+            settings,
+            gaps,
+            modulus: p.stands.iter().map(|s| s.mill_modulus).collect(),
+            ts: p.stands.iter().map(|s| s.gap_time_constant).collect(),
+            tv: p.stands.iter().map(|s| s.speed_time_constant).collect(),
+            tp: p.stands.iter().map(|s| s.load_cell_time_constant).collect(),
+            e_over_l: p.strip_modulus / p.stand_distance,
+            stand_distance: p.stand_distance,
+            gauge_distance: p.stands.iter().map(|s| s.gauge_distance).collect(),
+            tension_in: setup.tensions[0],
+            tension_out: setup.tensions[n],
+            frozen: vec![false; n + 1],
+            inputs,
+            time: 0.0,
+            k: [
+                vec![0.0; 4 * n - 1],
+                vec![0.0; 4 * n - 1],
+                vec![0.0; 4 * n - 1],
+                vec![0.0; 4 * n - 1],
+            ],
+            ytmp: y.clone(),
+            y,
+            bites,
+            entry: setup.stands.iter().map(|s| s.entry).collect(),
+            v_out: vec![0.0; n],
+            v_in: vec![0.0; n],
+            pos: vec![0.0; n],
+            pos_inc: vec![0.0; n],
+            lines,
+            entry_taps: vec![0; n],
+            gauge_taps: vec![0; n],
+            out: MillOutputs::zeros(n),
+            setup,
+        };
+        sim.refresh_outputs(false)?;
+        Ok(sim)
+    }
+
+    /// Number of stands.
+    pub fn n_stands(&self) -> usize {
+        self.n
+    }
+    /// The operating point the simulator started from.
+    pub fn setup(&self) -> &OperatingPoint {
+        &self.setup
+    }
+    /// Settings.
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Time step, s.
+    pub fn dt(&self) -> f64 {
+        self.settings.dt
+    }
+    /// The inputs used by the next [`step`](Self::step) (absolute values).
+    pub fn inputs(&self) -> &MillInputs {
+        &self.inputs
+    }
+    /// Mutable inputs for the next step.
+    pub fn inputs_mut(&mut self) -> &mut MillInputs {
+        &mut self.inputs
+    }
+    /// Outputs at the current time.
+    pub fn outputs(&self) -> &MillOutputs {
+        &self.out
+    }
+
+    /// Holds the unit tension with index `i` (1..N−1: between stands i−1 and
+    /// i) at its current value (`true`) or lets it evolve (`false`). Used to
+    /// compare single-stand linear models "with the neighbouring stands held"
+    /// (issue 6). Index 0 and N are always fixed (seed 003 §2.2 assumption 1).
+    pub fn freeze_tension(&mut self, i: usize, frozen: bool) -> Result<()> {
+        if i == 0 || i >= self.n {
+            return Err(MillError::Length {
+                what: "inter-stand tension index (1..N-1)",
+                expected: self.n - 1,
+                got: i,
+            });
+        }
+        self.frozen[i] = frozen;
+        Ok(())
+    }
+
+    fn check_inputs(&self) -> Result<()> {
+        let n = self.n;
+        let i = &self.inputs;
+        for (what, len) in [
+            ("MillInputs::gap", i.gap.len()),
+            ("MillInputs::speed", i.speed.len()),
+            ("MillInputs::eccentricity", i.eccentricity.len()),
+            ("MillInputs::friction_scale", i.friction_scale.len()),
+            ("MillInputs::resistance_scale", i.resistance_scale.len()),
+        ] {
+            if len != n {
+                return Err(MillError::Length {
+                    what,
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        let finite = i
+            .gap
+            .iter()
+            .chain(&i.speed)
+            .chain(&i.eccentricity)
+            .chain(&i.friction_scale)
+            .chain(&i.resistance_scale)
+            .all(|v| v.is_finite())
+            && i.entry_thickness.is_finite();
+        if !finite {
+            return Err(MillError::NonFinite {
+                what: "mill inputs",
+                time: self.time,
+            });
+        }
+        Ok(())
+    }
+
+    /// Evaluates the bites and the state derivative at state `y` (ODE
+    /// right-hand side). Writes `dy`; updates the warm-start bites and speeds.
+    #[inline]
+    fn rhs(&mut self, which: Option<usize>) -> Result<()> {
+        let n = self.n;
+        let y: &[f64] = match which {
+            None => &self.y,
+            Some(_) => &self.ytmp,
+        };
+        let housing = self.settings.housing;
+        for i in 0..n {
+            let tb = if i == 0 {
+                self.tension_in
+            } else {
+                y[2 * n + i - 1]
+            };
+            let tf = if i == n - 1 {
+                self.tension_out
+            } else {
+                y[2 * n + i]
+            };
+            let prev = self.bites[i];
+            let c = BiteConditions {
+                entry: self.entry[i],
+                exit: prev.exit,
+                back_tension: tb,
+                front_tension: tf,
+                friction_scale: self.inputs.friction_scale[i],
+                resistance_scale: self.inputs.resistance_scale[i],
+            };
+            let loaded = y[i] + self.inputs.eccentricity[i];
+            let bite = match housing {
+                HousingModel::Rigid => self.gaps[i].solve_exit(
+                    &c,
+                    loaded,
+                    prev.deformed_radius,
+                    &self.settings.newton,
+                )?,
+                HousingModel::FirstOrder => {
+                    let h = loaded + y[3 * n - 1 + i] / self.modulus[i];
+                    let c = BiteConditions { exit: h, ..c };
+                    self.gaps[i]
+                        .bite(&c, Some(prev.deformed_radius), &self.settings.newton)
+                        .map_err(|e| match e {
+                            MillError::CannotReduce {
+                                stand, entry, exit, ..
+                            } => MillError::CannotReduce {
+                                stand,
+                                entry,
+                                exit,
+                                gap: loaded,
+                            },
+                            e => e,
+                        })?
+                }
+            };
+            self.bites[i] = bite;
+            let vr = y[n + i];
+            self.v_out[i] = (1.0 + bite.forward_slip) * vr;
+            self.v_in[i] = bite.exit / self.entry[i] * self.v_out[i];
+        }
+        let dy = match which {
+            None | Some(0) => &mut self.k[0],
+            Some(s) => &mut self.k[s],
+        };
+        for i in 0..n {
+            dy[i] = (self.inputs.gap[i] - y[i]) / self.ts[i];
+            dy[n + i] = (self.inputs.speed[i] - y[n + i]) / self.tv[i];
+            dy[3 * n - 1 + i] = (self.bites[i].force - y[3 * n - 1 + i]) / self.tp[i];
+        }
+        for i in 1..n {
+            dy[2 * n + i - 1] = if self.frozen[i] {
+                0.0
+            } else {
+                self.e_over_l * (self.v_in[i] - self.v_out[i - 1])
+            };
+        }
+        Ok(())
+    }
+
+    fn lookup_entries(&mut self) -> Result<()> {
+        self.entry[0] = self.inputs.entry_thickness;
+        for i in 1..self.n {
+            let target = self.pos[i - 1] - self.stand_distance;
+            self.entry[i] = self.lines[i - 1].lookup(&mut self.entry_taps[i], target)?;
+        }
+        Ok(())
+    }
+
+    fn refresh_outputs(&mut self, push: bool) -> Result<()> {
+        self.lookup_entries()?;
+        // stage evaluation at the current state (y), into k[0]
+        self.rhs(None)?;
+        let n = self.n;
+        for i in 0..n {
+            if push {
+                self.lines[i].push(self.pos[i], self.bites[i].exit);
+            }
+            self.out.exit_thickness[i] = self.bites[i].exit;
+            self.out.entry_thickness[i] = self.entry[i];
+            self.out.force[i] = self.bites[i].force;
+            self.out.load_cell[i] = self.y[3 * n - 1 + i];
+            self.out.gap[i] = self.y[i];
+            self.out.roll_speed[i] = self.y[n + i];
+            self.out.exit_speed[i] = self.v_out[i];
+            self.out.entry_speed[i] = self.v_in[i];
+            self.out.forward_slip[i] = self.bites[i].forward_slip;
+            self.out.deformed_radius[i] = self.bites[i].deformed_radius;
+            self.out.gauge[i] = self.lines[i].lookup(
+                &mut self.gauge_taps[i],
+                self.pos[i] - self.gauge_distance[i],
+            )?;
+        }
+        self.out.tensions[0] = self.tension_in;
+        self.out.tensions[n] = self.tension_out;
+        for i in 1..n {
+            self.out.tensions[i] = self.y[2 * n + i - 1];
+        }
+        Ok(())
+    }
+
+    /// Advances the mill by one time step with the current inputs (held
+    /// over the step). Allocates nothing.
+    pub fn step(&mut self) -> Result<()> {
+        self.check_inputs()?;
+        let dt = self.settings.dt;
+        let m = self.y.len();
+        let n = self.n;
+        // entries at the current position were looked up by the last refresh;
+        // the stand-1 entry is an input
+        self.entry[0] = self.inputs.entry_thickness;
+        self.rhs(None)?;
+        for i in 0..n {
+            self.pos_inc[i] = self.v_out[i];
+        }
+        for (stage, c, w) in [(1usize, 0.5, 2.0), (2, 0.5, 2.0), (3, 1.0, 1.0)] {
+            for j in 0..m {
+                self.ytmp[j] = self.y[j] + c * dt * self.k[stage - 1][j];
+            }
+            self.rhs(Some(stage))?;
+            for i in 0..n {
+                self.pos_inc[i] += w * self.v_out[i];
+            }
+        }
+        for j in 0..m {
+            let inc =
+                dt / 6.0 * (self.k[0][j] + 2.0 * self.k[1][j] + 2.0 * self.k[2][j] + self.k[3][j]);
+            self.y[j] += inc;
+            if !self.y[j].is_finite() {
+                return Err(MillError::NonFinite {
+                    what: "mill state",
+                    time: self.time,
+                });
+            }
+        }
+        for i in 0..n {
+            self.pos[i] += dt / 6.0 * self.pos_inc[i];
+        }
+        self.time += dt;
+        self.refresh_outputs(true)
+    }
+}
