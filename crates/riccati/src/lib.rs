@@ -1,1 +1,37 @@
-//! placeholder
+//! # riccati — algebraic Riccati equations and the designs built on them
+//!
+//! - [`care`], [`dare`]: continuous and discrete algebraic Riccati equations
+//!   with cross term and general (also indefinite) R, by structure-preserving
+//!   doubling with a Schur-method cross-check ([`are`]).
+//! - [`lqr`], [`dlqr`], [`lqi_plant`]/[`lqi`], [`lqe`], [`dlqe`], [`kalman`] ([`lq`]).
+//! - Digital optimal preview control (seed 000): [`preview_gains`],
+//!   [`PreviewDesign`], [`PreviewController`] ([`preview`]).
+//!
+//! Every fallible function returns [`Result`] with an [`Error`] that names
+//! the condition that failed, with its numbers. Matrices are
+//! `nalgebra::DMatrix<f64>`; decompositions run on faer (through
+//! `statespace::linalg`).
+#![deny(missing_docs)]
+
+pub mod are;
+mod check;
+mod dense;
+pub mod error;
+pub mod lq;
+pub mod preview;
+mod schur_method;
+
+pub(crate) use dense::dense_sym;
+
+pub use are::{
+    care, care_g, care_with, dare, dare_with, g_matrix, AreMethod, AreOptions, AreSolution,
+};
+pub use error::{Error, Result};
+pub use lq::{dlqe, dlqr, kalman, lqe, lqi, lqi_plant, lqr, lqr_sys, LqResult, LqiPlant};
+pub use preview::{
+    augmented_system, preview_gains, preview_gains_lqi, PreviewController, PreviewDesign,
+};
+pub mod hinf;
+pub use hinf::{hinfsyn, hinfsyn_gamma, HinfOptions, HinfSolution};
+pub mod pseudo;
+pub use pseudo::{care_pseudo, PseudoSolution};

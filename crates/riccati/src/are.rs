@@ -1,0 +1,845 @@
+//! Continuous and discrete algebraic Riccati equations (CARE, DARE).
+//!
+//! # What it solves
+//!
+//! CARE (SPEC §3, MATLAB `care`, SLICOT SB02MD/SB02OD with DICO = 'C'):
+//!
+//! ```text
+//! AᵀX + XA − (XB + S) R⁻¹ (BᵀX + Sᵀ) + Q = 0,     K = R⁻¹(BᵀX + Sᵀ)
+//! ```
+//!
+//! DARE (MATLAB `dare`, DICO = 'D'):
+//!
+//! ```text
+//! AᵀXA − X − (AᵀXB + S)(R + BᵀXB)⁻¹(BᵀXA + Sᵀ) + Q = 0,  K = (R + BᵀXB)⁻¹(BᵀXA + Sᵀ)
+//! ```
+//!
+//! for the symmetric *stabilising* solution X (A − BK Hurwitz, resp. Schur).
+//! R may be indefinite (H∞ Riccati equations) as long as it is nonsingular
+//! and the Hamiltonian / symplectic pencil has no eigenvalues on the
+//! boundary; Q need not be semidefinite.
+//!
+//! # Method
+//!
+//! The cross term is removed first (Ã = A − BR⁻¹Sᵀ, Q̃ = Q − SR⁻¹Sᵀ,
+//! G = BR⁻¹Bᵀ) and X is scaled by a scalar α so that ‖Q̃/α‖ ≈ ‖αG‖.
+//!
+//! *Primary method: structure-preserving doubling* (SDA, Chu–Fan–Lin 2005):
+//! for the DARE in the form X = ÃᵀX(I + GX)⁻¹Ã + Q̃,
+//!
+//! ```text
+//! W_k = I + G_k H_k,  A_{k+1} = A_k W_k⁻¹ A_k,
+//! G_{k+1} = G_k + A_k W_k⁻¹ G_k A_kᵀ,  H_{k+1} = H_k + A_kᵀ H_k W_k⁻¹ A_k,
+//! ```
+//!
+//! H_k → X quadratically. It needs no Schur form and no inverse of A, so it
+//! works for singular and nilpotent A (the preview-augmented systems of seed
+//! 000 eq. 13/37). The CARE is first mapped to a DARE with the same
+//! stabilising solution by the Cayley transform with parameter γ > 0
+//! (A_γ = Ã − γI, W = A_γ + G A_γ⁻ᵀ Q̃):
+//! A_d = I + 2γW⁻¹, G_d = 2γW⁻¹GA_γ⁻ᵀ, Q_d = 2γW⁻ᵀQ̃A_γ⁻¹ (derived from
+//! T·(H + γI) and T·(H − γI) in the SSF-1 form); γ balances |λ| of the
+//! Hamiltonian around 1 after the scaling. Residuals are then polished by
+//! Newton (Kleinman / Hewer) steps when they pay.
+//!
+//! *Second, independent method* ([`AreMethod::Schur`]): Laub's method, the
+//! ordered real Schur form of the Hamiltonian (CARE) via `statespace::schur` +
+//! `ordschur_by`, and for the DARE the ordered generalised Schur form (QZ) of
+//! the extended symplectic pencil (SB02OD style, `statespace::qz` +
+//! `ordqz_by`), X = U₂₁U₁₁⁻¹.
+//!
+//! Default ([`AreMethod::Auto`]): doubling, because it passes every test of
+//! this crate (singular A, indefinite R, the SLICOT and CAREX/DAREX examples)
+//! and is several times faster than the Schur/QZ route (no 2n×2n
+//! eigenvalue problem); the Schur route is the cross-check.
+//!
+//! # Numerical aspects
+//!
+//! O(n³) per doubling step, typically 6–20 steps; no eigenvalue problem in
+//! the fast path. The solution is checked: relative residual, symmetry, and
+//! the closed-loop eigenvalues (stabilising property, margin-free strict
+//! test). Only on failure are the Hamiltonian / symplectic eigenvalues
+//! computed to name the reason.
+//!
+//! # Errors
+//!
+//! [`Error::SingularR`], [`Error::EigenvaluesOnBoundary`] (with count and
+//! distance), [`Error::NotStabilizable`], [`Error::NoStabilizingSolution`],
+//! [`Error::NoConvergence`], [`Error::InaccurateSolution`], dimension and
+//! symmetry errors.
+//!
+//! # References
+//!
+//! - E. K.-W. Chu, H.-Y. Fan, W.-W. Lin, "A structure-preserving doubling
+//!   algorithm for continuous-time algebraic Riccati equations", LAA 396
+//!   (2005) 55–80; and Chu, Fan, Lin, Wang, "Structure-preserving algorithms
+//!   for periodic discrete-time algebraic Riccati equations", IJC 77 (2004).
+//! - A. J. Laub, "A Schur method for solving algebraic Riccati equations",
+//!   IEEE TAC 24 (1979); SLICOT SB02MD, SB02OD.
+//! - D. L. Kleinman, IEEE TAC 13 (1968); G. A. Hewer, IEEE TAC 16 (1971).
+//! - Seed 000 eq. (43) (the DARE of the preview design), seed 001 §4.2.
+
+use crate::dense::{asymmetry, gemm, lu_solve, mul, mul_nt, mul_tn, symmetrize_in_place};
+use crate::{Error, Result};
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use statespace::linalg::{eigenvalues, view};
+
+/// Which algorithm solves the equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum AreMethod {
+    /// Doubling first; the Schur/QZ method if doubling fails.
+    Auto,
+    /// Structure-preserving doubling (Cayley transform for the CARE).
+    Doubling,
+    /// Ordered Schur form of the Hamiltonian (CARE) / QZ of the extended
+    /// symplectic pencil (DARE).
+    Schur,
+}
+
+/// Settings of the Riccati solvers (defaults in [`AreOptions::default`]).
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct AreOptions {
+    /// Algorithm (default [`AreMethod::Auto`]).
+    pub method: AreMethod,
+    /// Convergence tolerance of the doubling iteration on ‖ΔX‖/‖X‖ (default 1e-14).
+    pub tol: f64,
+    /// Maximum number of doubling steps (default 80).
+    pub max_iter: usize,
+    /// Maximum number of Newton refinement steps (default 2).
+    pub newton_steps: usize,
+    /// Newton refinement is attempted when the relative residual exceeds
+    /// this (default 1e-13).
+    pub refine_above: f64,
+    /// A solution with a larger relative residual is refused (default 1e-6).
+    pub residual_limit: f64,
+    /// Relative asymmetry of Q, R accepted (then symmetrised; default 1e-10).
+    pub symmetry_tol: f64,
+    /// Relative distance of a Hamiltonian/symplectic eigenvalue to the
+    /// boundary that counts as "on the boundary" in diagnostics (default 1e-10).
+    pub boundary_tol: f64,
+    /// Check that the solution stabilises (default true). Turned off for
+    /// pseudo-stabilising uses that check themselves.
+    pub require_stabilizing: bool,
+}
+
+impl Default for AreOptions {
+    fn default() -> Self {
+        Self {
+            method: AreMethod::Auto,
+            tol: 1e-14,
+            max_iter: 80,
+            newton_steps: 2,
+            refine_above: 1e-13,
+            residual_limit: 1e-6,
+            symmetry_tol: 1e-10,
+            boundary_tol: 1e-10,
+            require_stabilizing: true,
+        }
+    }
+}
+
+impl AreOptions {
+    /// Sets the method.
+    pub fn method(mut self, m: AreMethod) -> Self {
+        self.method = m;
+        self
+    }
+    /// Sets the residual acceptance limit.
+    pub fn residual_limit(mut self, r: f64) -> Self {
+        self.residual_limit = r;
+        self
+    }
+    /// Sets the number of Newton refinement steps.
+    pub fn newton_steps(mut self, k: usize) -> Self {
+        self.newton_steps = k;
+        self
+    }
+}
+
+/// A solved Riccati equation with its diagnostics.
+#[derive(Debug, Clone)]
+pub struct AreSolution {
+    /// The symmetric stabilising solution X.
+    pub x: DMatrix<f64>,
+    /// The gain K (CARE: R⁻¹(BᵀX + Sᵀ); DARE: (R + BᵀXB)⁻¹(BᵀXA + Sᵀ)); u = −Kx.
+    pub k: DMatrix<f64>,
+    /// Eigenvalues of the closed loop A − BK.
+    pub closed_loop_eigenvalues: Vec<Complex64>,
+    /// Relative residual ‖Res‖_F / (sum of the norms of the terms).
+    pub residual: f64,
+    /// Reciprocal condition indicator of the last linear system solved by
+    /// the method (doubling: I + G_kH_k; Schur: U₁₁), in (0, 1].
+    pub rcond: f64,
+    /// Stability margin of the closed loop: −max Re λ (CARE) or 1 − max |λ| (DARE).
+    pub stability_margin: f64,
+    /// The method that produced X.
+    pub method: AreMethod,
+    /// Doubling steps (or 0 for Schur).
+    pub iterations: usize,
+    /// Newton refinement steps applied.
+    pub newton_steps: usize,
+}
+
+/// Continuous or discrete time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    Continuous,
+    Discrete,
+}
+
+/// Checked, normalised data of one equation.
+pub(crate) struct Problem {
+    pub kind: Kind,
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub q: DMatrix<f64>,
+    pub r: DMatrix<f64>,
+    pub s: DMatrix<f64>,
+}
+
+fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<()> {
+    if m.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { what })
+    }
+}
+
+fn check_dims(what: &'static str, m: &DMatrix<f64>, r: usize, c: usize) -> Result<()> {
+    if m.shape() == (r, c) {
+        Ok(())
+    } else {
+        Err(Error::DimensionMismatch {
+            what,
+            expected: (r, c),
+            got: m.shape(),
+        })
+    }
+}
+
+fn sym_checked(what: &'static str, m: &DMatrix<f64>, tol: f64) -> Result<DMatrix<f64>> {
+    let asy = asymmetry(m);
+    if asy > tol {
+        return Err(Error::NotSymmetric {
+            what,
+            asymmetry: asy,
+        });
+    }
+    let mut out = m.clone();
+    symmetrize_in_place(&mut out);
+    Ok(out)
+}
+
+impl Problem {
+    pub(crate) fn new(
+        kind: Kind,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        q: &DMatrix<f64>,
+        r: &DMatrix<f64>,
+        s: Option<&DMatrix<f64>>,
+        opts: &AreOptions,
+    ) -> Result<Self> {
+        let n = a.nrows();
+        check_dims("A", a, n, n)?;
+        let m = b.ncols();
+        check_dims("B", b, n, m)?;
+        check_dims("Q", q, n, n)?;
+        check_dims("R", r, m, m)?;
+        check_finite("A", a)?;
+        check_finite("B", b)?;
+        check_finite("Q", q)?;
+        check_finite("R", r)?;
+        let s = match s {
+            Some(s) => {
+                check_dims("S (cross term)", s, n, m)?;
+                check_finite("S (cross term)", s)?;
+                s.clone()
+            }
+            None => DMatrix::zeros(n, m),
+        };
+        Ok(Self {
+            kind,
+            a: a.clone(),
+            b: b.clone(),
+            q: sym_checked("Q", q, opts.symmetry_tol)?,
+            r: sym_checked("R", r, opts.symmetry_tol)?,
+            s,
+        })
+    }
+
+    /// Ã, G, Q̃ of the cross-term-free form (used by the Schur method).
+    pub(crate) fn reduced_public(&self) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+        self.reduced()
+    }
+
+    /// Ã, G, Q̃ of the cross-term-free form, or SingularR.
+    fn reduced(&self) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+        let m = self.r.nrows();
+        if m == 0 {
+            let n = self.a.nrows();
+            return Ok((self.a.clone(), DMatrix::zeros(n, n), self.q.clone()));
+        }
+        let rhs = {
+            let mut t = DMatrix::zeros(m, self.b.nrows() * 2);
+            t.columns_mut(0, self.b.nrows())
+                .copy_from(&self.b.transpose());
+            t.columns_mut(self.b.nrows(), self.b.nrows())
+                .copy_from(&self.s.transpose());
+            t
+        };
+        let (sol, rc) = lu_solve(&self.r, &rhs);
+        if !(rc > m as f64 * f64::EPSILON * 10.0) {
+            return Err(Error::SingularR { rcond: rc });
+        }
+        let n = self.a.nrows();
+        let rinv_bt = sol.columns(0, n).into_owned();
+        let rinv_st = sol.columns(n, n).into_owned();
+        let at = &self.a - mul(&self.b, &rinv_st);
+        let mut g = mul(&self.b, &rinv_bt);
+        symmetrize_in_place(&mut g);
+        let mut qt = &self.q - mul(&self.s, &rinv_st);
+        symmetrize_in_place(&mut qt);
+        Ok((at, g, qt))
+    }
+
+    /// Gain for a given X.
+    pub(crate) fn gain(&self, x: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64)> {
+        let m = self.r.nrows();
+        let n = self.a.nrows();
+        if m == 0 {
+            return Ok((DMatrix::zeros(0, n), 1.0));
+        }
+        let xb = mul(x, &self.b);
+        match self.kind {
+            Kind::Continuous => {
+                let rhs = (mul_tn(&xb, &DMatrix::identity(n, n))) + self.s.transpose();
+                let (k, rc) = lu_solve(&self.r, &rhs);
+                if rc <= m as f64 * f64::EPSILON {
+                    return Err(Error::SingularR { rcond: rc });
+                }
+                Ok((k, rc))
+            }
+            Kind::Discrete => {
+                let mut lhs = &self.r + mul_tn(&self.b, &xb);
+                symmetrize_in_place(&mut lhs);
+                let rhs = mul_tn(&xb, &self.a) + self.s.transpose();
+                let (k, rc) = lu_solve(&lhs, &rhs);
+                if rc <= m as f64 * f64::EPSILON {
+                    return Err(Error::Singular {
+                        what: "R + BᵀXB",
+                        rcond: rc,
+                    });
+                }
+                Ok((k, rc))
+            }
+        }
+    }
+
+    /// Residual matrix and relative residual for X with gain K.
+    pub(crate) fn residual(&self, x: &DMatrix<f64>, k: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
+        match self.kind {
+            Kind::Continuous => {
+                let atx = mul_tn(&self.a, x);
+                let xbs = mul(x, &self.b) + &self.s;
+                let quad = mul(&xbs, k);
+                let res = &atx + atx.transpose() - &quad + &self.q;
+                let den = self.q.norm() + 2.0 * atx.norm() + quad.norm();
+                (res.clone(), rel(res.norm(), den))
+            }
+            Kind::Discrete => {
+                let xa = mul(x, &self.a);
+                let atxa = mul_tn(&self.a, &xa);
+                let atxb_s = mul_tn(&xa, &self.b) + &self.s;
+                let quad = mul(&atxb_s, k);
+                let res = &atxa - x - &quad + &self.q;
+                let den = self.q.norm() + x.norm() + atxa.norm() + quad.norm();
+                (res.clone(), rel(res.norm(), den))
+            }
+        }
+    }
+}
+
+fn rel(num: f64, den: f64) -> f64 {
+    if den > 0.0 {
+        num / den
+    } else if num == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Result of the doubling kernel.
+pub(crate) struct DoublingOut {
+    pub x: DMatrix<f64>,
+    pub iterations: usize,
+    pub rcond: f64,
+}
+
+/// SDA for X = AᵀX(I + GX)⁻¹A + H (G, H symmetric). Returns the limit of H_k.
+pub(crate) fn sda_kernel(
+    a0: DMatrix<f64>,
+    g0: DMatrix<f64>,
+    h0: DMatrix<f64>,
+    tol: f64,
+    max_iter: usize,
+) -> Result<DoublingOut> {
+    let n = a0.nrows();
+    let mut a = a0;
+    let mut g = g0;
+    let mut h = h0;
+    let mut w = DMatrix::zeros(n, n);
+    let mut rhs = DMatrix::zeros(n, 2 * n);
+    let mut t = DMatrix::zeros(n, n);
+    let mut a_next = DMatrix::zeros(n, n);
+    let mut min_rc = 1.0f64;
+    let mut last = f64::INFINITY;
+    for it in 1..=max_iter {
+        // W = I + G H
+        gemm(&mut w, false, view(&g), view(&h), 1.0);
+        for i in 0..n {
+            w[(i, i)] += 1.0;
+        }
+        rhs.columns_mut(0, n).copy_from(&a);
+        rhs.columns_mut(n, n).copy_from(&g);
+        let (sol, rc) = lu_solve(&w, &rhs);
+        min_rc = min_rc.min(rc);
+        if !(rc > f64::EPSILON) {
+            return Err(Error::Singular {
+                what: "I + G_k H_k in the doubling iteration",
+                rcond: rc,
+            });
+        }
+        let v1 = view(&sol).subcols(0, n); // W⁻¹ A
+        let v2 = view(&sol).subcols(n, n); // W⁻¹ G
+                                           // H ← H + Aᵀ H V1
+        gemm(&mut t, false, view(&h), v1, 1.0);
+        let h_norm_old = h.norm();
+        let mut dh = DMatrix::zeros(n, n);
+        gemm(&mut dh, false, view(&a).transpose(), view(&t), 1.0);
+        // G ← G + A V2 Aᵀ
+        gemm(&mut t, false, view(&a), v2, 1.0);
+        gemm(&mut g, true, view(&t), view(&a).transpose(), 1.0);
+        // A ← A V1
+        gemm(&mut a_next, false, view(&a), v1, 1.0);
+        std::mem::swap(&mut a, &mut a_next);
+        h += &dh;
+        symmetrize_in_place(&mut h);
+        symmetrize_in_place(&mut g);
+        if !h.iter().all(|v| v.is_finite()) {
+            return Err(Error::NoConvergence {
+                method: "doubling (SDA)",
+                iterations: it,
+                last_change: f64::INFINITY,
+            });
+        }
+        let change = rel(dh.norm(), h.norm().max(h_norm_old));
+        if change <= tol || (change < 1e-9 && change >= last) {
+            // One more step cannot improve beyond the rounding level.
+            return Ok(DoublingOut {
+                x: h,
+                iterations: it,
+                rcond: min_rc,
+            });
+        }
+        last = change;
+    }
+    Err(Error::NoConvergence {
+        method: "doubling (SDA)",
+        iterations: max_iter,
+        last_change: last,
+    })
+}
+
+/// Scalar scaling α so that ‖Q/α‖ ≈ ‖αG‖ (X = α X̂).
+fn scaling(g: &DMatrix<f64>, q: &DMatrix<f64>) -> f64 {
+    let gn = g.norm();
+    let qn = q.norm();
+    if gn > 0.0 && qn > 0.0 {
+        (qn / gn).sqrt()
+    } else {
+        1.0
+    }
+}
+
+/// Doubling solution of the reduced equation; returns X (unscaled).
+fn solve_doubling(p: &Problem, opts: &AreOptions) -> Result<DoublingOut> {
+    let (at, g, qt) = p.reduced()?;
+    let n = at.nrows();
+    let alpha = scaling(&g, &qt);
+    let gs = &g * alpha;
+    let qs = &qt / alpha;
+    let out = match p.kind {
+        Kind::Discrete => sda_kernel(at, gs, qs, opts.tol, opts.max_iter)?,
+        Kind::Continuous => {
+            // Cayley parameter: balance the Hamiltonian spectrum around γ.
+            let hn = (at.norm().powi(2) + gs.norm() * qs.norm()).sqrt();
+            let mut gamma = (hn / (n.max(1) as f64).sqrt()).max(f64::MIN_POSITIVE.sqrt());
+            let mut last_err = None;
+            let mut result = None;
+            for _attempt in 0..4 {
+                match cayley(&at, &gs, &qs, gamma) {
+                    Ok((ad, gd, qd)) => match sda_kernel(ad, gd, qd, opts.tol, opts.max_iter) {
+                        Ok(o) => {
+                            result = Some(o);
+                            break;
+                        }
+                        Err(e) => last_err = Some(e),
+                    },
+                    Err(e) => last_err = Some(e),
+                }
+                gamma *= 3.7;
+            }
+            match result {
+                Some(o) => o,
+                None => {
+                    return Err(last_err.unwrap_or(Error::NoConvergence {
+                        method: "doubling (SDA)",
+                        iterations: 0,
+                        last_change: f64::INFINITY,
+                    }))
+                }
+            }
+        }
+    };
+    Ok(DoublingOut {
+        x: out.x * alpha,
+        iterations: out.iterations,
+        rcond: out.rcond,
+    })
+}
+
+/// Cayley transform of the CARE AᵀX + XA − XGX + Q = 0 to the SSF-1 DARE
+/// X = A_dᵀX(I + G_dX)⁻¹A_d + Q_d with the same stabilising solution.
+fn cayley(
+    a: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    gamma: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+    let n = a.nrows();
+    let mut ag = a.clone();
+    for i in 0..n {
+        ag[(i, i)] -= gamma;
+    }
+    // A_γ⁻ᵀ Q  and  A_γ⁻¹ G  (Aγᵀ Y = Q)
+    let mut rhs = DMatrix::zeros(n, 2 * n);
+    rhs.columns_mut(0, n).copy_from(q);
+    let (y, rc) = lu_solve(&ag.transpose(), &rhs.columns(0, n).into_owned());
+    if !(rc > f64::EPSILON * n as f64) {
+        return Err(Error::Singular {
+            what: "A − γI in the Cayley transform",
+            rcond: rc,
+        });
+    }
+    // W = A_γ + G A_γ⁻ᵀ Q
+    let w = &ag + mul(g, &y);
+    // W⁻¹ [I, G A_γ⁻ᵀ]: we need G A_γ⁻ᵀ = (A_γ⁻¹ G)ᵀ
+    let (agi_g, _) = lu_solve(&ag, g);
+    rhs.columns_mut(0, n).copy_from(&DMatrix::identity(n, n));
+    rhs.columns_mut(n, n).copy_from(&agi_g.transpose());
+    let (sol, rcw) = lu_solve(&w, &rhs);
+    if !(rcw > f64::EPSILON * n as f64) {
+        return Err(Error::Singular {
+            what: "W = A_γ + G A_γ⁻ᵀ Q in the Cayley transform",
+            rcond: rcw,
+        });
+    }
+    let winv = sol.columns(0, n).into_owned();
+    let mut ad = &winv * (2.0 * gamma);
+    for i in 0..n {
+        ad[(i, i)] += 1.0;
+    }
+    let mut gd = sol.columns(n, n).into_owned() * (2.0 * gamma);
+    symmetrize_in_place(&mut gd);
+    // Q_d = 2γ W⁻ᵀ Q A_γ⁻¹ = 2γ (A_γ⁻ᵀ Q W⁻¹)ᵀ ; A_γ⁻ᵀ Q = y
+    let mut qd = mul(&y, &winv).transpose() * (2.0 * gamma);
+    symmetrize_in_place(&mut qd);
+    Ok((ad, gd, qd))
+}
+
+/// Newton refinement: one Kleinman (CARE) or Hewer (DARE) step from X.
+fn newton_step(p: &Problem, x: &DMatrix<f64>, k: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let (res, _) = p.residual(x, k);
+    let acl = &p.a - mul(&p.b, k);
+    // Correction E solves (CARE) A_clᵀE + E A_cl + Res = 0,
+    // (DARE) A_clᵀ E A_cl − E + Res = 0 (the Newton step).
+    let e = match p.kind {
+        Kind::Continuous => statespace::lyap(&acl.transpose(), &res).ok()?,
+        Kind::Discrete => statespace::dlyap(&acl.transpose(), &res).ok()?,
+    };
+    let mut xn = x + e;
+    symmetrize_in_place(&mut xn);
+    Some(xn)
+}
+
+/// Finishes a candidate X: gain, refinement, residual, closed loop, checks.
+pub(crate) fn finish(
+    p: &Problem,
+    mut x: DMatrix<f64>,
+    method: AreMethod,
+    iterations: usize,
+    rcond: f64,
+    opts: &AreOptions,
+) -> Result<AreSolution> {
+    symmetrize_in_place(&mut x);
+    let (mut k, _) = p.gain(&x)?;
+    let (_, mut residual) = p.residual(&x, &k);
+    let mut steps = 0;
+    while steps < opts.newton_steps && residual > opts.refine_above {
+        let Some(xn) = newton_step(p, &x, &k) else {
+            break;
+        };
+        let Ok((kn, _)) = p.gain(&xn) else { break };
+        let (_, rn) = p.residual(&xn, &kn);
+        if !(rn < residual) {
+            break;
+        }
+        x = xn;
+        k = kn;
+        residual = rn;
+        steps += 1;
+    }
+    if !(residual <= opts.residual_limit) {
+        return Err(Error::InaccurateSolution {
+            method: method_name(method),
+            residual,
+            limit: opts.residual_limit,
+        });
+    }
+    let acl = &p.a - mul(&p.b, &k);
+    let ev = eigenvalues(&acl)?;
+    let margin = match p.kind {
+        Kind::Continuous => -ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max),
+        Kind::Discrete => 1.0 - ev.iter().map(|z| z.norm()).fold(0.0, f64::max),
+    };
+    let margin = if ev.is_empty() { f64::INFINITY } else { margin };
+    if opts.require_stabilizing && !(margin > 0.0) {
+        return Err(match p.kind {
+            Kind::Continuous => Error::NoStabilizingSolution {
+                measure: "max Re λ(A − BK)",
+                value: -margin,
+                bound: "< 0",
+            },
+            Kind::Discrete => Error::NoStabilizingSolution {
+                measure: "max |λ(A − BK)|",
+                value: 1.0 - margin,
+                bound: "< 1",
+            },
+        });
+    }
+    Ok(AreSolution {
+        x,
+        k,
+        closed_loop_eigenvalues: ev,
+        residual,
+        rcond,
+        stability_margin: margin,
+        method,
+        iterations,
+        newton_steps: steps,
+    })
+}
+
+fn method_name(m: AreMethod) -> &'static str {
+    match m {
+        AreMethod::Auto | AreMethod::Doubling => "doubling (SDA)",
+        AreMethod::Schur => "Schur/QZ",
+    }
+}
+
+/// Explains a failure: eigenvalues of the Hamiltonian (CARE) or of the
+/// Cayley-transformed symplectic pencil (DARE) on the boundary, or an
+/// unstabilisable pair. Returns `None` when no cause is found.
+fn diagnose(p: &Problem, opts: &AreOptions) -> Option<Error> {
+    let n = p.a.nrows();
+    if let Some(mode) = crate::check::unstabilizable_mode(&p.a, &p.b, p.kind) {
+        return Some(Error::NotStabilizable { mode });
+    }
+    let (at, g, qt) = p.reduced().ok()?;
+    let alpha = scaling(&g, &qt);
+    let gs = &g * alpha;
+    let qs = &qt / alpha;
+    // CARE: Hamiltonian [[Ã, −G], [−Q̃, −Ãᵀ]]; DARE: pencil M − λL with
+    // M = [[Ã, 0], [−Q̃, I]], L = [[I, G], [0, Ãᵀ]]; its unit-circle
+    // eigenvalues are the imaginary-axis eigenvalues of (M + L)⁻¹(M − L).
+    let mut h = DMatrix::zeros(2 * n, 2 * n);
+    let scale;
+    match p.kind {
+        Kind::Continuous => {
+            h.view_mut((0, 0), (n, n)).copy_from(&at);
+            h.view_mut((0, n), (n, n)).copy_from(&(-&gs));
+            h.view_mut((n, 0), (n, n)).copy_from(&(-&qs));
+            h.view_mut((n, n), (n, n)).copy_from(&(-at.transpose()));
+            scale = h.norm().max(f64::MIN_POSITIVE);
+        }
+        Kind::Discrete => {
+            let mut mm = DMatrix::zeros(2 * n, 2 * n);
+            let mut ll = DMatrix::zeros(2 * n, 2 * n);
+            mm.view_mut((0, 0), (n, n)).copy_from(&at);
+            mm.view_mut((n, 0), (n, n)).copy_from(&(-&qs));
+            ll.view_mut((0, n), (n, n)).copy_from(&gs);
+            ll.view_mut((n, n), (n, n)).copy_from(&at.transpose());
+            for i in 0..n {
+                mm[(n + i, n + i)] = 1.0;
+                ll[(i, i)] = 1.0;
+            }
+            let (c, rc) = lu_solve(&(&mm + &ll), &(&mm - &ll));
+            if rc <= f64::EPSILON {
+                return None;
+            }
+            h = c;
+            scale = 1.0;
+        }
+    }
+    let ev = eigenvalues(&h).ok()?;
+    let tol = opts.boundary_tol.max(1e-8) * scale;
+    let dists: Vec<f64> = ev.iter().map(|z| z.re.abs()).collect();
+    let count = dists.iter().filter(|&&d| d <= tol).count();
+    let closest = dists.iter().copied().fold(f64::INFINITY, f64::min);
+    if count > 0 {
+        return Some(Error::EigenvaluesOnBoundary {
+            count,
+            closest: closest / scale,
+            tolerance: tol / scale,
+        });
+    }
+    None
+}
+
+fn solve(p: Problem, opts: &AreOptions) -> Result<AreSolution> {
+    let doubling = |p: &Problem| -> Result<AreSolution> {
+        let out = solve_doubling(p, opts)?;
+        finish(
+            p,
+            out.x,
+            AreMethod::Doubling,
+            out.iterations,
+            out.rcond,
+            opts,
+        )
+    };
+    let result = match opts.method {
+        AreMethod::Doubling => doubling(&p),
+        AreMethod::Schur => crate::schur_method::solve_schur(&p, opts),
+        AreMethod::Auto => match doubling(&p) {
+            Ok(s) => Ok(s),
+            Err(Error::SingularR { rcond }) => Err(Error::SingularR { rcond }),
+            Err(e) => match crate::schur_method::solve_schur(&p, opts) {
+                Ok(s) => Ok(s),
+                Err(_) => Err(e),
+            },
+        },
+    };
+    match result {
+        Ok(s) => Ok(s),
+        Err(e @ Error::SingularR { .. })
+        | Err(e @ Error::NonFinite { .. })
+        | Err(e @ Error::DimensionMismatch { .. }) => Err(e),
+        Err(e) => Err(diagnose(&p, opts).unwrap_or(e)),
+    }
+}
+
+/// Solves the CARE `AᵀX + XA − (XB + S)R⁻¹(BᵀX + Sᵀ) + Q = 0` for the
+/// stabilising X with default options (`s = None` means S = 0).
+///
+/// ```
+/// use nalgebra::dmatrix;
+/// // SLICOT SB02MD example: X = [[2, 1], [1, 2]].
+/// let a = dmatrix![0.0, 1.0; 0.0, 0.0];
+/// let b = dmatrix![0.0; 1.0];
+/// let q = dmatrix![1.0, 0.0; 0.0, 2.0];
+/// let r = dmatrix![1.0];
+/// let sol = riccati::care(&a, &b, &q, &r, None).unwrap();
+/// assert!((sol.x[(0, 1)] - 1.0).abs() < 1e-10 && (sol.x[(1, 1)] - 2.0).abs() < 1e-10);
+/// ```
+pub fn care(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: Option<&DMatrix<f64>>,
+) -> Result<AreSolution> {
+    care_with(a, b, q, r, s, &AreOptions::default())
+}
+
+/// [`care`] with explicit options.
+pub fn care_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: Option<&DMatrix<f64>>,
+    opts: &AreOptions,
+) -> Result<AreSolution> {
+    solve(Problem::new(Kind::Continuous, a, b, q, r, s, opts)?, opts)
+}
+
+/// Solves the DARE `AᵀXA − X − (AᵀXB + S)(R + BᵀXB)⁻¹(BᵀXA + Sᵀ) + Q = 0`
+/// for the stabilising X with default options.
+pub fn dare(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: Option<&DMatrix<f64>>,
+) -> Result<AreSolution> {
+    dare_with(a, b, q, r, s, &AreOptions::default())
+}
+
+/// [`dare`] with explicit options.
+pub fn dare_with(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: Option<&DMatrix<f64>>,
+    opts: &AreOptions,
+) -> Result<AreSolution> {
+    solve(Problem::new(Kind::Discrete, a, b, q, r, s, opts)?, opts)
+}
+
+/// Solves the CARE in the "G form" `AᵀX + XA − XGX + Q = 0` (G symmetric,
+/// possibly indefinite, SB02MD's form) for the stabilising X. The returned
+/// gain is `G X` (closed loop A − GX).
+pub fn care_g(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<AreSolution> {
+    let opts = AreOptions::default();
+    let n = a.nrows();
+    check_dims("A", a, n, n)?;
+    check_dims("G", g, n, n)?;
+    let g = sym_checked("G", g, opts.symmetry_tol)?;
+    // G = B R⁻¹ Bᵀ with B = I, R = G⁻¹ is not usable when G is singular, so
+    // factor G = V diag(d) Vᵀ and keep the nonzero part: B = V₁, R = diag(1/d₁).
+    let (d, v) = statespace::linalg::sym_eigen(&g)?;
+    let dmax = d.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let keep: Vec<usize> = (0..n)
+        .filter(|&i| d[i].abs() > dmax * 1e-14 * n as f64)
+        .collect();
+    let mut b = DMatrix::zeros(n, keep.len());
+    let mut r = DMatrix::zeros(keep.len(), keep.len());
+    for (j, &i) in keep.iter().enumerate() {
+        b.set_column(j, &v.column(i));
+        r[(j, j)] = 1.0 / d[i];
+    }
+    let mut sol = care_with(a, &b, q, &r, None, &opts)?;
+    sol.k = mul(&g, &sol.x);
+    Ok(sol)
+}
+
+/// `B R⁻¹ Bᵀ` helper for tests and callers (returns SingularR when R is singular).
+pub fn g_matrix(b: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+    let (sol, rc) = lu_solve(r, &b.transpose());
+    if !(rc > f64::EPSILON) {
+        return Err(Error::SingularR { rcond: rc });
+    }
+    Ok(mul(b, &sol))
+}
+
+#[allow(dead_code)]
+pub(crate) fn mul_nt_pub(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    mul_nt(a, b)
+}
