@@ -196,6 +196,7 @@ pub struct Simulator {
     tension_in: f64,
     tension_out: f64,
     frozen: Vec<bool>,
+    housing: Vec<HousingModel>,
     inputs: MillInputs,
     time: f64,
     // ODE state: [S (n), V (n), τ (n-1), P (n)]
@@ -295,6 +296,7 @@ impl Simulator {
             tension_in: setup.tensions[0],
             tension_out: setup.tensions[n],
             frozen: vec![false; n + 1],
+            housing: vec![settings.housing; n],
             inputs,
             time: 0.0,
             k: [
@@ -370,6 +372,21 @@ impl Simulator {
         Ok(())
     }
 
+    /// Sets the housing model of one stand (the default for all stands is
+    /// [`SimSettings::housing`]). Takes effect at the next step; the force
+    /// state is continuous across the switch.
+    pub fn set_housing(&mut self, stand: usize, model: HousingModel) -> Result<()> {
+        if stand >= self.n {
+            return Err(MillError::Length {
+                what: "stand index",
+                expected: self.n,
+                got: stand,
+            });
+        }
+        self.housing[stand] = model;
+        Ok(())
+    }
+
     fn check_inputs(&self) -> Result<()> {
         let n = self.n;
         let i = &self.inputs;
@@ -415,8 +432,8 @@ impl Simulator {
             None => &self.y,
             Some(_) => &self.ytmp,
         };
-        let housing = self.settings.housing;
         for i in 0..n {
+            let housing = self.housing[i];
             let tb = if i == 0 {
                 self.tension_in
             } else {
