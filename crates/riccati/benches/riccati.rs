@@ -30,5 +30,91 @@ fn bench_are(c: &mut Criterion) {
     grp.finish();
 }
 
-criterion_group!(benches, bench_are);
+fn bench_preview(c: &mut Criterion) {
+    let mut grp = c.benchmark_group("preview");
+    grp.sample_size(20);
+    let mut g = Lcg::new(11);
+    let (n, m, p, mw) = (3, 2, 2, 2);
+    let a = g.matrix(n, n) * 0.5;
+    let b = g.matrix(n, m);
+    let e = g.matrix(n, mw);
+    let cc = g.matrix(p, n);
+    let f = g.matrix(p, mw) * 0.3;
+    let pl = riccati::lqi_plant(&a, &b, &e, &cc, &f).unwrap();
+    let nx = pl.phi.nrows();
+    let q = DMatrix::identity(nx, nx);
+    let r = DMatrix::identity(m, m);
+    for &nl in &[10usize, 100] {
+        grp.bench_with_input(BenchmarkId::new("gains", nl), &nl, |bch, &nl| {
+            bch.iter(|| black_box(riccati::preview_gains_lqi(&pl, &q, &r, nl).map(|d| d.gd.len())))
+        });
+    }
+    let des = riccati::preview_gains_lqi(&pl, &q, &r, 10).unwrap();
+    let mut ctl = riccati::PreviewController::new(&des, &cc, &f, 0.01).unwrap();
+    let x = vec![0.1; n];
+    let w = vec![0.01; 11 * mw];
+    let mut u = vec![0.0; m];
+    grp.bench_function("controller_step_nl10", |bch| {
+        bch.iter(|| {
+            use statespace::DiscreteController;
+            ctl.step(black_box(&x), black_box(&w), &mut u).map(|_| u[0])
+        })
+    });
+    grp.finish();
+}
+
+fn sb10fd_plant() -> statespace::StateSpace {
+    let a = DMatrix::from_row_slice(
+        6,
+        6,
+        &[
+            -1.0, 0.0, 4.0, 5.0, -3.0, -2.0, -2.0, 4.0, -7.0, -2.0, 0.0, 3.0, -6.0, 9.0, -5.0, 0.0,
+            2.0, -1.0, -8.0, 4.0, 7.0, -1.0, -3.0, 0.0, 2.0, 5.0, 8.0, -9.0, 1.0, -4.0, 3.0, -5.0,
+            8.0, 0.0, 2.0, -6.0,
+        ],
+    );
+    let b = DMatrix::from_row_slice(
+        6,
+        5,
+        &[
+            -3.0, -4.0, -2.0, 1.0, 0.0, 2.0, 0.0, 1.0, -5.0, 2.0, -5.0, -7.0, 0.0, 7.0, -2.0, 4.0,
+            -6.0, 1.0, 1.0, -2.0, -3.0, 9.0, -8.0, 0.0, 5.0, 1.0, -2.0, 3.0, -6.0, -2.0,
+        ],
+    );
+    let c = DMatrix::from_row_slice(
+        5,
+        6,
+        &[
+            1.0, -1.0, 2.0, -4.0, 0.0, -3.0, -3.0, 0.0, 5.0, -1.0, 1.0, 1.0, -7.0, 5.0, 0.0, -8.0,
+            2.0, -2.0, 9.0, -3.0, 4.0, 0.0, 3.0, 7.0, 0.0, 1.0, -2.0, 1.0, -6.0, -2.0,
+        ],
+    );
+    let d = DMatrix::from_row_slice(
+        5,
+        5,
+        &[
+            1.0, -2.0, -3.0, 0.0, 0.0, 0.0, 4.0, 0.0, 1.0, 0.0, 5.0, -3.0, -4.0, 0.0, 1.0, 0.0,
+            1.0, 0.0, 1.0, -3.0, 0.0, 0.0, 1.0, 7.0, 1.0,
+        ],
+    );
+    statespace::StateSpace::new(a, b, c, d).unwrap()
+}
+
+fn bench_hinf(c: &mut Criterion) {
+    let mut grp = c.benchmark_group("hinfsyn");
+    grp.sample_size(10);
+    let p = sb10fd_plant();
+    let opts = riccati::HinfOptions::default();
+    grp.bench_function("sb10fd_gamma15", |bch| {
+        bch.iter(|| {
+            black_box(riccati::hinfsyn_gamma(&p, 2, 2, 15.0, &opts).map(|s| s.achieved_norm))
+        })
+    });
+    grp.bench_function("sb10fd_optimal", |bch| {
+        bch.iter(|| black_box(riccati::hinfsyn(&p, 2, 2, &opts).map(|s| s.gamma)))
+    });
+    grp.finish();
+}
+
+criterion_group!(benches, bench_are, bench_preview, bench_hinf);
 criterion_main!(benches);
