@@ -68,6 +68,7 @@ fn sb10fd_at_gamma_15() {
     let p = sb10fd();
     let s = hinfsyn_gamma(&p, 2, 2, 15.0, &HinfOptions::default()).unwrap();
     assert!(s.achieved_norm < 15.0, "norm {}", s.achieved_norm);
+    eprintln!("SB10FD at γ = 15: ‖T‖∞ = {:.6}", s.achieved_norm);
     assert!(!s.k.is_discrete());
     let cl = statespace::lft_lower(&p, &s.k, 2, 2).unwrap();
     let ev = statespace::linalg::eigenvalues(cl.a()).unwrap();
@@ -80,6 +81,10 @@ fn sb10fd_optimum() {
     let p = sb10fd();
     let s = hinfsyn(&p, 2, 2, &HinfOptions::default()).unwrap();
     // SLICOT's γ iteration: 10.18426.
+    eprintln!(
+        "SB10FD: γ_opt = {:.7} (bracket [{:.7}, {:.7}], {} steps), ‖T‖∞ = {:.7}",
+        s.gamma, s.gamma_lower, s.gamma, s.iterations, s.achieved_norm
+    );
     assert!(
         ((s.gamma - 10.18426) / 10.18426).abs() < 1e-4,
         "γ = {}",
@@ -101,6 +106,11 @@ fn sb10dd_discrete() {
     assert!(s.k.is_discrete());
     assert!(s.achieved_norm < 111.294, "norm {}", s.achieved_norm);
     let opt = hinfsyn(&p, 2, 2, &HinfOptions::default()).unwrap();
+    eprintln!(
+        "SB10DD: at 111.294 ‖T‖∞ = {:.7}; γ_opt = {:.7} ({} steps), ‖T‖∞ = {:.7}",
+        s.achieved_norm, opt.gamma, opt.iterations, opt.achieved_norm
+    );
+    // SLICOT: 111.29319 (discrete optimum); tolerance 1e-4 relative.
     assert!(
         ((opt.gamma - 111.29319) / 111.29319).abs() < 1e-4,
         "γ = {}",
@@ -108,4 +118,52 @@ fn sb10dd_discrete() {
     );
     assert!(opt.achieved_norm <= opt.gamma * (1.0 + 1e-6));
     assert!(opt.k.is_discrete());
+}
+
+fn random_plant(seed: u64, n: usize, discrete: bool) -> StateSpace {
+    let mut g = statespace::testing::Lcg::new(seed);
+    let (m1, m2, p1, p2) = (2, 1, 2, 1);
+    let mut a = g.matrix(n, n);
+    if discrete {
+        a *= 0.8 / (n as f64).sqrt();
+    }
+    let b = g.matrix(n, m1 + m2);
+    let c = g.matrix(p1 + p2, n);
+    let mut d = g.matrix(p1 + p2, m1 + m2) * 0.3;
+    // D12 full column rank, D21 full row rank
+    d[(p1 - 1, m1)] += 1.0;
+    d[(p1, m1 - 1)] += 1.0;
+    if discrete {
+        StateSpace::new_discrete(a, b, c, d, 0.1).unwrap()
+    } else {
+        StateSpace::new(a, b, c, d).unwrap()
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+    /// For random plants meeting the assumptions: the optimal-γ controller
+    /// gives a stable closed loop with ‖T‖∞ ≤ γ(1 + 1e-6), checked
+    /// independently with statespace's lft_lower and hinf_norm.
+    #[test]
+    fn random_plants_closed_loop(seed in 0u64..1_000_000, n in 1usize..=4, discrete in proptest::bool::ANY) {
+        let p = random_plant(seed, n, discrete);
+        let res = hinfsyn(&p, 1, 1, &HinfOptions::default());
+        if let Err(Error::AssumptionViolated { .. }) = res {
+            return Ok(());
+        }
+        let s = res.unwrap();
+        prop_assert_eq!(s.k.is_discrete(), discrete);
+        let cl = statespace::lft_lower(&p, &s.k, 1, 1).unwrap();
+        let ev = statespace::linalg::eigenvalues(cl.a()).unwrap();
+        if discrete {
+            prop_assert!(ev.iter().all(|z| z.norm() < 1.0));
+        } else {
+            prop_assert!(ev.iter().all(|z| z.re < 0.0));
+        }
+        let nrm = statespace::hinf_norm(&cl).unwrap().value;
+        prop_assert!(nrm <= s.gamma * (1.0 + 1e-6), "norm {} > γ {}", nrm, s.gamma);
+        prop_assert!(s.gamma_lower <= s.gamma);
+        prop_assert!((s.gamma - s.gamma_lower) <= 1e-5 * s.gamma * 1.0001);
+    }
 }
