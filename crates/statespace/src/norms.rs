@@ -507,3 +507,46 @@ pub fn hinf_norm_with(sys: &StateSpace, settings: &HinfSettings) -> Result<HinfN
         iterations: settings.max_iterations,
     })
 }
+
+/// H2 norm from the controllability Gramian P (`crate::gram`, Bartels–Stewart):
+/// `‖G‖₂² = trace(C P Cᵀ)` (continuous, D must be 0) or
+/// `trace(C P Cᵀ + D Dᵀ)` (discrete, P from the Stein equation).
+///
+/// Errors: [`Error::Unstable`], [`Error::InvalidArgument`] for a continuous
+/// model with D ≠ 0 (the norm is infinite).
+///
+/// ```
+/// use nalgebra::dmatrix;
+/// // 1/(s + a): ‖G‖₂² = 1/(2a)
+/// let g = statespace::StateSpace::new(
+///     dmatrix![-2.0], dmatrix![1.0], dmatrix![1.0], dmatrix![0.0]).unwrap();
+/// assert!((statespace::h2_norm(&g).unwrap() - 0.5).abs() < 1e-14);
+/// ```
+pub fn h2_norm(sys: &StateSpace) -> Result<f64> {
+    if !sys.is_discrete() && sys.d().iter().any(|&x| x != 0.0) {
+        return Err(Error::InvalidArgument {
+            what: "sys",
+            detail: "a continuous model with D != 0 has an infinite H2 norm".into(),
+        });
+    }
+    let dd = if sys.is_discrete() {
+        sys.d().iter().map(|x| x * x).sum::<f64>()
+    } else {
+        0.0
+    };
+    if sys.nstates() == 0 {
+        return Ok(dd.sqrt());
+    }
+    require_stable(sys, "h2_norm")?;
+    // Use the smaller of the two Gramians' outer factors: trace(C P Cᵀ) =
+    // trace(Bᵀ Q B).
+    let t = if sys.noutputs() <= sys.ninputs() {
+        let p = crate::lyapunov::gram(sys, crate::lyapunov::GramKind::Controllability)?;
+        (sys.c() * p * sys.c().transpose()).trace()
+    } else {
+        let q = crate::lyapunov::gram(sys, crate::lyapunov::GramKind::Observability)?;
+        (sys.b().transpose() * q * sys.b()).trace()
+    };
+    // The trace of a positive semidefinite matrix: a tiny negative value is rounding.
+    Ok((t + dd).max(0.0).sqrt())
+}

@@ -6,8 +6,8 @@ use num_complex::Complex64;
 use proptest::prelude::*;
 use statespace::testing::{nasty_system, stable_system, Dims, Nasty};
 use statespace::{
-    evalfr, freqresp, hinf_norm, hinf_norm_with, logspace, principal_directions, sigma, Error,
-    FreqEvaluator, HinfSettings, StateSpace, TimeDomain,
+    evalfr, freqresp, h2_norm, hinf_norm, hinf_norm_with, logspace, principal_directions, sigma,
+    Error, FreqEvaluator, HinfSettings, StateSpace, TimeDomain,
 };
 
 fn c(x: f64) -> Complex64 {
@@ -324,6 +324,45 @@ fn logspace_matches_matlab() {
     assert!(logspace(0.0, 1.0, 0).is_empty());
 }
 
+/// Closed forms: 1/(s + a) → 1/(2a); 1/(s² + 2ζs + 1) → 1/(4ζ);
+/// b/(z − a) + d → b²/(1 − a²) + d².
+#[test]
+fn h2_closed_forms_and_errors() {
+    let g = StateSpace::new(dmatrix![-3.0], dmatrix![1.0], dmatrix![1.0], dmatrix![0.0]).unwrap();
+    assert!((h2_norm(&g).unwrap().powi(2) - 1.0 / 6.0).abs() < 1e-14);
+    for &z in &[1e-3, 0.1, 0.7, 2.0] {
+        let g = StateSpace::new(
+            dmatrix![0.0, 1.0; -1.0, -2.0 * z],
+            dmatrix![0.0; 1.0],
+            dmatrix![1.0, 0.0],
+            dmatrix![0.0],
+        )
+        .unwrap();
+        let h = h2_norm(&g).unwrap();
+        assert!((h * h * 4.0 * z - 1.0).abs() < 1e-10, "zeta {z}: {h}");
+    }
+    let (a, b, d) = (0.8, 2.0, 0.5);
+    let g = StateSpace::new_discrete(dmatrix![a], dmatrix![b], dmatrix![1.0], dmatrix![d], 0.1)
+        .unwrap();
+    let exact = b * b / (1.0 - a * a) + d * d;
+    assert!((h2_norm(&g).unwrap().powi(2) - exact).abs() < 1e-12 * exact);
+    let g = StateSpace::new(dmatrix![-1.0], dmatrix![1.0], dmatrix![1.0], dmatrix![0.1]).unwrap();
+    assert!(matches!(h2_norm(&g), Err(Error::InvalidArgument { .. })));
+    let g = StateSpace::new(dmatrix![1.0], dmatrix![1.0], dmatrix![1.0], dmatrix![0.0]).unwrap();
+    assert!(matches!(h2_norm(&g), Err(Error::Unstable { .. })));
+    let g = StateSpace::new_discrete(
+        dmatrix![-1.0],
+        dmatrix![1.0],
+        dmatrix![1.0],
+        dmatrix![0.0],
+        1.0,
+    )
+    .unwrap();
+    assert!(matches!(h2_norm(&g), Err(Error::Unstable { .. })));
+    let k = StateSpace::gain(dmatrix![3.0, 4.0], TimeDomain::Discrete { ts: 1.0 }).unwrap();
+    assert!((h2_norm(&k).unwrap() - 5.0).abs() < 1e-14);
+}
+
 fn cont() -> TimeDomain {
     TimeDomain::Continuous
 }
@@ -368,6 +407,51 @@ fn check_hinf(g: &StateSpace) -> std::result::Result<(), TestCaseError> {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Discrete H2 norm equals the energy of the impulse response
+    /// Σ‖C A^(k−1) B‖² + ‖D‖² (summed until it has converged).
+    #[test]
+    fn h2_discrete_is_impulse_energy(
+        g in stable_system(Dims::new((1, 8), (1, 3), (1, 3)), TimeDomain::Discrete { ts: 0.5 })
+    ) {
+        let h = h2_norm(&g).unwrap();
+        let mut x = g.b().clone();
+        let mut e = g.d().norm_squared();
+        for _ in 0..4000 {
+            e += (g.c() * &x).norm_squared();
+            x = g.a() * x;
+        }
+        prop_assert!((h * h - e).abs() <= 1e-9 * e.max(1e-300), "{} vs {e}", h * h);
+    }
+
+    /// Continuous: the controllability and observability routes agree
+    /// (‖G‖₂ = ‖Gᵀ‖₂, the code takes the other Gramian for the dual), and
+    /// ‖G‖₂² equals (1/π)∫₀^∞ ‖G(jω)‖_F² dω by quadrature (to 1e-3).
+    #[test]
+    fn h2_continuous_dual_and_quadrature(
+        g in stable_system(Dims::new((1, 8), (1, 3), (1, 3)), TimeDomain::Continuous)
+    ) {
+        let (a, b, cc, _) = g.clone().into_parts();
+        let p = cc.nrows();
+        let m = b.ncols();
+        let g0 = StateSpace::new(a, b, cc, DMatrix::zeros(p, m)).unwrap();
+        let h = h2_norm(&g0).unwrap();
+        let t = statespace::transpose(&g0).unwrap();
+        let ht = h2_norm(&t).unwrap();
+        prop_assert!((h - ht).abs() <= 1e-10 * h.max(1e-300));
+        // (1/π)∫₀^∞ ‖G(jω)‖_F² dω with ω = tan(φ), trapezoid on φ ∈ [0, π/2)
+        let nq = 20000;
+        let mut acc = 0.0;
+        let ev = FreqEvaluator::new(&g0);
+        for k in 0..nq {
+            let phi = (k as f64 + 0.5) / nq as f64 * std::f64::consts::FRAC_PI_2;
+            let w = phi.tan();
+            let gw = ev.eval(ev.point(w)).unwrap();
+            acc += gw.norm_squared() * (1.0 + w * w);
+        }
+        let integral = acc * std::f64::consts::FRAC_PI_2 / nq as f64 / std::f64::consts::PI;
+        prop_assert!((h * h - integral).abs() <= 1e-3 * (h * h).max(1e-300), "{} vs {integral}", h * h);
+    }
 
     #[test]
     fn hinf_random_continuous(g in stable_system(Dims::new((1, 12), (1, 3), (1, 3)), cont())) {
