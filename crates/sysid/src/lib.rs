@@ -1,1 +1,24 @@
-//! placeholder
+//! # sysid — system identification for control engineering
+//!
+//! - Excitation signals: maximum-length binary sequences ([`mseq`],
+//!   [`mseq_input`]) and the persistent-excitation test ([`check_pe`]).
+//! - Subspace identification: [`moesp`] (Verhaegen–Dewilde, seed 003 §3.1)
+//!   and [`po_moesp`] (past inputs and outputs as instruments), order from
+//!   the singular-value gap, initial state by least squares.
+//!
+//! Time series are `DMatrix<f64>` with rows = samples and columns =
+//! channels (MATLAB's convention); models are `statespace::StateSpace`.
+//! Every fallible function returns [`Result`] with an [`Error`] that names
+//! the problem.
+#![deny(missing_docs)]
+
+pub mod data;
+pub mod error;
+pub mod excitation;
+pub mod moesp;
+
+pub use error::{Error, Result};
+pub use excitation::*;
+pub use moesp::*;
+pub mod ddc;
+pub use ddc::*;

@@ -1,0 +1,46 @@
+//! Checks shared by every routine that takes input/output records
+//! (rows = samples, columns = channels).
+
+use crate::{Error, Result};
+use nalgebra::DMatrix;
+
+/// Errors with the first non-finite entry (sample and channel) of a record.
+pub fn ensure_finite(what: &'static str, m: &DMatrix<f64>) -> Result<()> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            if !m[(i, j)].is_finite() {
+                return Err(Error::NonFinite {
+                    what,
+                    sample: i,
+                    channel: j,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks an input/output record pair: same number of samples, at least one
+/// input and one output, all entries finite. Returns (samples, m, p).
+pub fn check_io(u: &DMatrix<f64>, y: &DMatrix<f64>) -> Result<(usize, usize, usize)> {
+    if u.nrows() != y.nrows() {
+        return Err(Error::DimensionMismatch {
+            what: "input and output records (samples)",
+            expected: (y.nrows(), u.ncols()),
+            got: u.shape(),
+        });
+    }
+    if u.ncols() == 0 || y.ncols() == 0 {
+        return Err(Error::InvalidArgument {
+            what: "u, y",
+            detail: format!(
+                "need at least one input and one output channel, got {} inputs and {} outputs",
+                u.ncols(),
+                y.ncols()
+            ),
+        });
+    }
+    ensure_finite("input record u", u)?;
+    ensure_finite("output record y", y)?;
+    Ok((u.nrows(), u.ncols(), y.ncols()))
+}
