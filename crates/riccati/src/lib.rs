@@ -12,6 +12,8 @@
 //! `nalgebra::DMatrix<f64>`; decompositions run on faer (through
 //! `statespace::linalg`).
 #![deny(missing_docs)]
+// `!(x > tol)` is deliberate throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod are;
 mod check;

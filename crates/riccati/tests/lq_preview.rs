@@ -170,7 +170,7 @@ fn preview_partial_norms_and_controller() {
     // ‖G_d(l)‖ decays like ρ(Φ_c)^l.
     assert!(norms[30] < 1e-3 * norms.iter().copied().fold(0.0, f64::max));
     let nl = des.suggest_length(1e-2).unwrap();
-    assert!(nl >= 1 && nl < 30);
+    assert!((1..30).contains(&nl));
     // Partial preview: channel 1 not previewed.
     let part = des.partial(&[true, false]).unwrap();
     for g in &part.gd {
