@@ -1263,6 +1263,568 @@ pub fn ordschur_by<F: FnMut(Complex64) -> bool>(s: &Schur, mut pick: F) -> Resul
     Ok((ordschur(s, &select)?, count))
 }
 
+// ---------------------------------------------------------------------------
+// Generalized real Schur form (QZ) and its reordering
+// ---------------------------------------------------------------------------
+
+/// A generalized real Schur decomposition `Qᵀ A Z = S`, `Qᵀ B Z = T` of the
+/// pencil `A − λB`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Qz {
+    /// Upper quasi-triangular (1×1 and 2×2 diagonal blocks).
+    pub s: DMatrix<f64>,
+    /// Upper triangular.
+    pub t: DMatrix<f64>,
+    /// Orthogonal left factor: `A = Q S Zᵀ`.
+    pub q: DMatrix<f64>,
+    /// Orthogonal right factor: `B = Q T Zᵀ`; its leading columns span
+    /// deflating subspaces.
+    pub z: DMatrix<f64>,
+    /// Numerators of the generalized eigenvalues `λᵢ = αᵢ/βᵢ` (complex pairs
+    /// with the positive imaginary part first).
+    pub alpha: Vec<Complex64>,
+    /// Denominators, `βᵢ ≥ 0`; `βᵢ = 0` is an infinite eigenvalue.
+    pub beta: Vec<f64>,
+}
+
+/// Roots of the 2×2 block pencil `(S_jj, T_jj)` at `j` of column-major
+/// matrices of order n: `Ok((α, β))` for a complex pair (α with positive
+/// imaginary part, β > 0), `Err((α, β))` homogeneous coordinates of one real
+/// root when the block has real eigenvalues.
+fn pencil_block_2x2(
+    s: &DMatrix<f64>,
+    t: &DMatrix<f64>,
+    j: usize,
+) -> core::result::Result<(Complex64, f64), (f64, f64)> {
+    let (s11, s12, s21, s22) = (s[(j, j)], s[(j, j + 1)], s[(j + 1, j)], s[(j + 1, j + 1)]);
+    let (t11, t12, t22) = (t[(j, j)], t[(j, j + 1)], t[(j + 1, j + 1)]);
+    // Scale the two matrices to unit size so that the quadratic is balanced.
+    let sn = s11
+        .abs()
+        .max(s12.abs())
+        .max(s21.abs())
+        .max(s22.abs())
+        .max(f64::MIN_POSITIVE);
+    let tn = t11
+        .abs()
+        .max(t12.abs())
+        .max(t22.abs())
+        .max(f64::MIN_POSITIVE);
+    let (s11, s12, s21, s22) = (s11 / sn, s12 / sn, s21 / sn, s22 / sn);
+    let (t11, t12, t22) = (t11 / tn, t12 / tn, t22 / tn);
+    // det(S − μT) = a2 μ² + a1 μ + a0 with μ = λ·tn/sn.
+    let a2 = t11 * t22;
+    let a1 = -(s11 * t22 + s22 * t11 - s21 * t12);
+    let a0 = s11 * s22 - s12 * s21;
+    let disc = a1 * a1 - 4.0 * a2 * a0;
+    if disc < 0.0 && a2 != 0.0 {
+        let beta = a2.abs().sqrt();
+        let re = -a1 / (2.0 * a2);
+        let im = (-disc).sqrt() / (2.0 * a2.abs());
+        // λ = μ·sn/tn; α = λβ scaled: keep β = √|a2|·tn/… simply return
+        // α = λ·β with β = √|t11 t22| in the original scale.
+        let beta_orig = beta * tn;
+        let lam = Complex64::new(re, im) * (sn / tn);
+        return Ok((lam * beta_orig, beta_orig));
+    }
+    let d = disc.max(0.0).sqrt();
+    let q = -0.5 * (a1 + sign(d, a1));
+    // Roots μ = q/a2 and a0/q in homogeneous form (α, β) on the scaled pencil.
+    let (al, be) = if q != 0.0 || a2 != 0.0 {
+        (q, a2)
+    } else {
+        (a0, q)
+    };
+    Err((al / sn, be / tn))
+}
+
+/// Splits a 2×2 diagonal block of the pencil with real eigenvalues into two
+/// 1×1 blocks by a pair of rotations.
+fn split_pencil_block(
+    s: &mut DMatrix<f64>,
+    t: &mut DMatrix<f64>,
+    q: &mut DMatrix<f64>,
+    z: &mut DMatrix<f64>,
+    j: usize,
+    root: (f64, f64),
+) {
+    let n = s.nrows();
+    let (al, be) = root;
+    // M = β S − α T on the block; v spans its null space.
+    let m11 = be * s[(j, j)] - al * t[(j, j)];
+    let m12 = be * s[(j, j + 1)] - al * t[(j, j + 1)];
+    let m21 = be * s[(j + 1, j)];
+    let m22 = be * s[(j + 1, j + 1)] - al * t[(j + 1, j + 1)];
+    let (r1, r2) = if m11.hypot(m12) >= m21.hypot(m22) {
+        (m11, m12)
+    } else {
+        (m21, m22)
+    };
+    let (mut v1, mut v2) = (-r2, r1);
+    let nv = v1.hypot(v2);
+    if nv == 0.0 {
+        v1 = 1.0;
+        v2 = 0.0;
+    } else {
+        v1 /= nv;
+        v2 /= nv;
+    }
+    // Right rotation: columns (j, j+1) ← [c1 c2]·[v1 −v2; v2 v1].
+    let rot_right = |m: &mut DMatrix<f64>, rows: std::ops::Range<usize>| {
+        for i in rows {
+            let a = m[(i, j)];
+            let b = m[(i, j + 1)];
+            m[(i, j)] = a * v1 + b * v2;
+            m[(i, j + 1)] = -a * v2 + b * v1;
+        }
+    };
+    rot_right(s, 0..(j + 2).min(n));
+    rot_right(t, 0..(j + 2).min(n));
+    rot_right(z, 0..n);
+    // Left rotation from the larger of S v, T v (now the first columns).
+    let (sa, sb) = (s[(j, j)], s[(j + 1, j)]);
+    let (ta, tb) = (t[(j, j)], t[(j + 1, j)]);
+    let (u1, u2) = if sa.hypot(sb) >= ta.hypot(tb) {
+        (sa, sb)
+    } else {
+        (ta, tb)
+    };
+    let nu = u1.hypot(u2);
+    let (u1, u2) = if nu == 0.0 {
+        (1.0, 0.0)
+    } else {
+        (u1 / nu, u2 / nu)
+    };
+    // Rows (j, j+1) ← [u1 u2; −u2 u1]·rows.
+    let rot_left = |m: &mut DMatrix<f64>| {
+        for c in j..n {
+            let a = m[(j, c)];
+            let b = m[(j + 1, c)];
+            m[(j, c)] = u1 * a + u2 * b;
+            m[(j + 1, c)] = -u2 * a + u1 * b;
+        }
+    };
+    rot_left(s);
+    rot_left(t);
+    for i in 0..n {
+        let a = q[(i, j)];
+        let b = q[(i, j + 1)];
+        q[(i, j)] = a * u1 + b * u2;
+        q[(i, j + 1)] = -a * u2 + b * u1;
+    }
+    s[(j + 1, j)] = 0.0;
+    t[(j + 1, j)] = 0.0;
+}
+
+/// Splits every 2×2 block with real eigenvalues, then lists (α, β).
+fn pencil_eigenvalues(
+    s: &mut DMatrix<f64>,
+    t: &mut DMatrix<f64>,
+    q: &mut DMatrix<f64>,
+    z: &mut DMatrix<f64>,
+) -> (Vec<Complex64>, Vec<f64>) {
+    let n = s.nrows();
+    let mut alpha = Vec::with_capacity(n);
+    let mut beta = Vec::with_capacity(n);
+    let mut j = 0;
+    while j < n {
+        if j + 1 < n && s[(j + 1, j)] != 0.0 {
+            match pencil_block_2x2(s, t, j) {
+                Ok((a, b)) => {
+                    alpha.push(a);
+                    alpha.push(a.conj());
+                    beta.push(b);
+                    beta.push(b);
+                    j += 2;
+                    continue;
+                }
+                Err(root) => split_pencil_block(s, t, q, z, j, root),
+            }
+        }
+        let (a, b) = (s[(j, j)], t[(j, j)]);
+        let (a, b) = if b < 0.0 { (-a, -b) } else { (a, b) };
+        alpha.push(Complex64::new(a, 0.0));
+        beta.push(b);
+        j += 1;
+    }
+    (alpha, beta)
+}
+
+/// Generalized real Schur decomposition (QZ) of the pencil `A − λB`:
+/// `A = Q S Zᵀ`, `B = Q T Zᵀ` (see the module documentation).
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// let a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]);
+/// let b = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 1.0, 1.0]);
+/// let f = statespace::qz(&a, &b).unwrap();
+/// assert!((&f.q * &f.s * f.z.transpose() - &a).norm() < 1e-14);
+/// assert!((&f.q * &f.t * f.z.transpose() - &b).norm() < 1e-14);
+/// assert_eq!(f.t[(1, 0)], 0.0);
+/// ```
+pub fn qz(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Qz> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::ComputeEigenvectors;
+    use faer::linalg::gevd::gen_hessenberg::{
+        generalized_hessenberg, generalized_hessenberg_scratch, GeneralizedHessenbergParams,
+    };
+    use faer::linalg::gevd::qz_real::{hessenberg_to_qz, hessenberg_to_qz_scratch};
+    use faer::linalg::gevd::GeneralizedSchurParams;
+    use faer::{Col, Mat, Par};
+
+    let n = ensure_square("A of the pencil A − λB", a)?;
+    if b.shape() != (n, n) {
+        return Err(Error::DimensionMismatch {
+            what: "B of the pencil A − λB (must match A)",
+            expected: (n, n),
+            got: b.shape(),
+        });
+    }
+    ensure_finite("A of the pencil A − λB", a)?;
+    ensure_finite("B of the pencil A − λB", b)?;
+    if n == 0 {
+        return Ok(Qz {
+            s: DMatrix::zeros(0, 0),
+            t: DMatrix::zeros(0, 0),
+            q: DMatrix::zeros(0, 0),
+            z: DMatrix::zeros(0, 0),
+            alpha: Vec::new(),
+            beta: Vec::new(),
+        });
+    }
+    // Triangularise B: B = Q₀ R.
+    let (q0, r) = crate::linalg::qr(b);
+    let a1 = q0.transpose() * a;
+    let mut fa = crate::linalg::to_faer(&a1);
+    let mut fb = Mat::from_fn(n, n, |i, j| if i <= j { r[(i, j)] } else { 0.0 });
+    let mut fq = crate::linalg::to_faer(&q0);
+    let mut fz = Mat::<f64>::identity(n, n);
+    let hp: GeneralizedHessenbergParams = faer::auto!(f64);
+    let mut mem = MemBuffer::new(generalized_hessenberg_scratch::<f64>(n, hp));
+    let hp: GeneralizedHessenbergParams = faer::auto!(f64);
+    generalized_hessenberg(
+        fa.as_mut(),
+        fb.as_mut(),
+        Some(fq.as_mut()),
+        Some(fz.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        hp,
+    );
+    let sp: GeneralizedSchurParams = faer::auto!(f64);
+    let mut mem = MemBuffer::new(hessenberg_to_qz_scratch::<f64>(n, Par::Seq, sp));
+    let sp: GeneralizedSchurParams = faer::auto!(f64);
+    let mut ar = Col::<f64>::zeros(n);
+    let mut ai = Col::<f64>::zeros(n);
+    let mut be = Col::<f64>::zeros(n);
+    hessenberg_to_qz(
+        fa.as_mut(),
+        fb.as_mut(),
+        Some(fq.as_mut()),
+        Some(fz.as_mut()),
+        ar.as_mut(),
+        ai.as_mut(),
+        be.as_mut(),
+        ComputeEigenvectors::Yes,
+        Par::Seq,
+        sp,
+        MemStack::new(&mut mem),
+    );
+    let mut s = crate::linalg::to_nalgebra(fa.as_ref());
+    let mut t = crate::linalg::to_nalgebra(fb.as_ref());
+    let mut q = crate::linalg::to_nalgebra(fq.as_ref());
+    let mut z = crate::linalg::to_nalgebra(fz.as_ref());
+    // Verify what faer returned (it reports no convergence failure itself).
+    let fail = || Error::NoConvergence {
+        what: "QZ iteration (generalized Schur form)",
+        iterations: 0,
+    };
+    if !(s
+        .iter()
+        .chain(t.iter())
+        .chain(q.iter())
+        .chain(z.iter())
+        .all(|x| x.is_finite()))
+    {
+        return Err(fail());
+    }
+    let (an, bn) = (a.norm(), b.norm());
+    for j in 0..n {
+        for i in j + 1..n {
+            if t[(i, j)].abs() > 100.0 * EPS * bn {
+                return Err(fail());
+            }
+            t[(i, j)] = 0.0;
+            if i > j + 1 {
+                if s[(i, j)].abs() > 100.0 * EPS * an {
+                    return Err(fail());
+                }
+                s[(i, j)] = 0.0;
+            }
+        }
+    }
+    for j in 0..n.saturating_sub(2) {
+        if s[(j + 1, j)] != 0.0 && s[(j + 2, j + 1)] != 0.0 {
+            return Err(fail());
+        }
+    }
+    let tol = 1e3 * (n as f64) * EPS;
+    let ra = (&q * &s * z.transpose() - a).norm();
+    let rb = (&q * &t * z.transpose() - b).norm();
+    if ra > tol * an.max(f64::MIN_POSITIVE) || rb > tol * bn.max(f64::MIN_POSITIVE) {
+        return Err(fail());
+    }
+    let (alpha, beta) = pencil_eigenvalues(&mut s, &mut t, &mut q, &mut z);
+    Ok(Qz {
+        s,
+        t,
+        q,
+        z,
+        alpha,
+        beta,
+    })
+}
+
+/// DTGEX2-style swap of the adjacent diagonal blocks (n1 at `j1`, then n2)
+/// of the pencil (S, T), updating Q and Z. Returns false (nothing changed)
+/// when the swap fails the weak or strong stability test.
+fn tgex2(
+    s: &mut DMatrix<f64>,
+    t: &mut DMatrix<f64>,
+    q: &mut DMatrix<f64>,
+    z: &mut DMatrix<f64>,
+    j1: usize,
+    n1: usize,
+    n2: usize,
+) -> bool {
+    let n = s.nrows();
+    let m = n1 + n2;
+    let sb = s.view((j1, j1), (m, m)).into_owned();
+    let tb = t.view((j1, j1), (m, m)).into_owned();
+    let smlnum = SAFMIN / EPS;
+    let thresha = (20.0 * EPS * sb.norm()).max(smlnum);
+    let threshb = (20.0 * EPS * tb.norm()).max(smlnum);
+    // Generalized Sylvester: S11 R − L S22 = S12, T11 R − L T22 = T12.
+    let p = n1 * n2;
+    let mut k = [0.0f64; 64];
+    let mut rhs = [0.0f64; 8];
+    let pp = 2 * p;
+    for c in 0..n2 {
+        for r in 0..n1 {
+            let row = r + c * n1;
+            rhs[row] = sb[(r, n1 + c)];
+            rhs[p + row] = tb[(r, n1 + c)];
+            for c2 in 0..n2 {
+                for r2 in 0..n1 {
+                    let col = r2 + c2 * n1;
+                    // (I ⊗ S11) vec R
+                    if c2 == c {
+                        k[row + col * pp] += sb[(r, r2)];
+                        k[p + row + col * pp] += tb[(r, r2)];
+                    }
+                    // −(S22ᵀ ⊗ I) vec L
+                    if r2 == r {
+                        k[row + (p + col) * pp] -= sb[(n1 + c2, n1 + c)];
+                        k[p + row + (p + col) * pp] -= tb[(n1 + c2, n1 + c)];
+                    }
+                }
+            }
+        }
+    }
+    let smin = (EPS * sb.norm().max(tb.norm())).max(smlnum);
+    small_solve(&mut k[..pp * pp], &mut rhs[..pp], pp, smin);
+    let rm = DMatrix::from_fn(n1, n2, |r, c| rhs[r + c * n1]);
+    let lm = DMatrix::from_fn(n1, n2, |r, c| rhs[p + r + c * n1]);
+    // QL: first n2 columns span [−L; I].
+    let mut li = DMatrix::zeros(m, n2);
+    li.view_mut((0, 0), (n1, n2)).copy_from(&(-&lm));
+    li.view_mut((n1, 0), (n2, n2)).fill_with_identity();
+    let (ql, _) = crate::linalg::qr(&li);
+    // ZR: first n2 columns span [−R; I] = complement of rowspace [I, R].
+    let mut irt = DMatrix::zeros(m, n1);
+    irt.view_mut((0, 0), (n1, n1)).fill_with_identity();
+    irt.view_mut((n1, 0), (n2, n1)).copy_from(&rm.transpose());
+    let (qr_, _) = crate::linalg::qr(&irt);
+    let mut zr = DMatrix::zeros(m, m);
+    zr.view_mut((0, 0), (m, n2))
+        .copy_from(&qr_.view((0, n1), (m, n2)));
+    zr.view_mut((0, n2), (m, n1))
+        .copy_from(&qr_.view((0, 0), (m, n1)));
+    let sn = ql.transpose() * &sb * &zr;
+    let tn = ql.transpose() * &tb * &zr;
+    // Re-triangularise T: (a) QR from the left, (b) RQ from the right.
+    let (qt, rt) = crate::linalg::qr(&tn);
+    let sa = qt.transpose() * &sn;
+    let qa = &ql * &qt;
+    let rev = |x: &DMatrix<f64>| DMatrix::from_fn(m, m, |i, j| x[(m - 1 - j, m - 1 - i)]);
+    let (q2, _) = crate::linalg::qr(&rev(&tn));
+    // Tn = U W with W = P Q2ᵀ P; Tn Wᵀ upper triangular.
+    let w = DMatrix::from_fn(m, m, |i, j| q2[(m - 1 - j, m - 1 - i)]);
+    let s_b = &sn * w.transpose();
+    let t_b = &tn * w.transpose();
+    let zb = &zr * w.transpose();
+    let s21 = |x: &DMatrix<f64>| x.view((n2, 0), (n1, n2)).norm();
+    let (mut sx, mut tx, qx, zx) = if s21(&sa) <= s21(&s_b) {
+        (sa, rt, qa, zr)
+    } else {
+        (s_b, t_b, ql, zb)
+    };
+    if s21(&sx) > thresha {
+        return false;
+    }
+    sx.view_mut((n2, 0), (n1, n2)).fill(0.0);
+    for j in 0..m {
+        for i in j + 1..m {
+            tx[(i, j)] = 0.0;
+        }
+    }
+    // Strong stability test: the swapped block reproduces the original.
+    let ea = (&qx * &sx * zx.transpose() - &sb).norm();
+    let eb = (&qx * &tx * zx.transpose() - &tb).norm();
+    if ea > thresha || eb > threshb {
+        return false;
+    }
+    // Accept: apply to the whole pencil.
+    s.view_mut((j1, j1), (m, m)).copy_from(&sx);
+    t.view_mut((j1, j1), (m, m)).copy_from(&tx);
+    if j1 + m < n {
+        let w = n - j1 - m;
+        let ns = qx.transpose() * s.view((j1, j1 + m), (m, w));
+        s.view_mut((j1, j1 + m), (m, w)).copy_from(&ns);
+        let nt = qx.transpose() * t.view((j1, j1 + m), (m, w));
+        t.view_mut((j1, j1 + m), (m, w)).copy_from(&nt);
+    }
+    if j1 > 0 {
+        let ns = s.view((0, j1), (j1, m)) * &zx;
+        s.view_mut((0, j1), (j1, m)).copy_from(&ns);
+        let nt = t.view((0, j1), (j1, m)) * &zx;
+        t.view_mut((0, j1), (j1, m)).copy_from(&nt);
+    }
+    let nq = q.view((0, j1), (n, m)) * &qx;
+    q.view_mut((0, j1), (n, m)).copy_from(&nq);
+    let nz = z.view((0, j1), (n, m)) * &zx;
+    z.view_mut((0, j1), (n, m)).copy_from(&nz);
+    true
+}
+
+/// Reorders a generalized Schur form so that the eigenvalues `αᵢ/βᵢ` for
+/// which `pick(α, β)` is true lead (a complex pair is judged by its member
+/// with positive imaginary part). Returns the reordered form and the number
+/// of selected eigenvalues (the dimension of the leading deflating subspace).
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// let a = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 0.0, 0.5, 3.0, 0.0, 0.0, 4.0]);
+/// let b = DMatrix::identity(3, 3);
+/// let f = statespace::qz(&a, &b).unwrap();
+/// let (o, k) = statespace::ordqz_by(&f, |al, be| al.norm() < be).unwrap();
+/// assert_eq!(k, 1);
+/// assert!((o.alpha[0].re / o.beta[0] - 0.5).abs() < 1e-14);
+/// ```
+pub fn ordqz_by<F: FnMut(Complex64, f64) -> bool>(f: &Qz, mut pick: F) -> Result<(Qz, usize)> {
+    let n = ensure_square("S of the generalized Schur form", &f.s)?;
+    for (what, m) in [
+        ("T of the generalized Schur form", &f.t),
+        ("Q of the generalized Schur form", &f.q),
+        ("Z of the generalized Schur form", &f.z),
+    ] {
+        if m.shape() != (n, n) {
+            return Err(Error::DimensionMismatch {
+                what,
+                expected: (n, n),
+                got: m.shape(),
+            });
+        }
+        ensure_finite(what, m)?;
+    }
+    ensure_finite("S of the generalized Schur form", &f.s)?;
+    let (mut s, mut t, mut q, mut z) = (f.s.clone(), f.t.clone(), f.q.clone(), f.z.clone());
+    let (alpha, beta) = pencil_eigenvalues(&mut s, &mut t, &mut q, &mut z);
+    let bs = |s: &DMatrix<f64>, i: usize| {
+        if i + 1 < n && s[(i + 1, i)] != 0.0 {
+            2
+        } else {
+            1
+        }
+    };
+    let mut sel = vec![false; n];
+    let mut i = 0;
+    while i < n {
+        let b = bs(&s, i);
+        let a = if b == 2 && alpha[i].im < 0.0 {
+            alpha[i].conj()
+        } else {
+            alpha[i]
+        };
+        let v = pick(a, beta[i]);
+        for x in sel.iter_mut().skip(i).take(b) {
+            *x = v;
+        }
+        i += b;
+    }
+    let count = sel.iter().filter(|&&x| x).count();
+    loop {
+        let mut ks = None;
+        let mut i = 0;
+        while i < n {
+            if !sel[i] {
+                ks = Some(i);
+                break;
+            }
+            i += bs(&s, i);
+        }
+        let Some(ks) = ks else { break };
+        let mut k = None;
+        let mut i = ks;
+        while i < n {
+            if sel[i] {
+                k = Some(i);
+                break;
+            }
+            i += bs(&s, i);
+        }
+        let Some(mut k) = k else { break };
+        while k > ks {
+            let n2 = bs(&s, k);
+            let p = if k >= 2 && s[(k - 1, k - 2)] != 0.0 {
+                k - 2
+            } else {
+                k - 1
+            };
+            let n1 = k - p;
+            if !tgex2(&mut s, &mut t, &mut q, &mut z, p, n1, n2) {
+                return Err(Error::IllPosed {
+                    what: "generalized Schur reordering",
+                    detail: format!(
+                        "swap of the blocks at positions {p} (eigenvalue {}/{}) and {k} (eigenvalue {}/{}) \
+                         rejected: the eigenvalues are too close to be separated stably",
+                        alpha[p], beta[p], alpha[k], beta[k]
+                    ),
+                });
+            }
+            for x in sel.iter_mut().skip(p).take(n2) {
+                *x = true;
+            }
+            for x in sel.iter_mut().skip(p + n2).take(n1) {
+                *x = false;
+            }
+            k = p;
+        }
+    }
+    let (alpha, beta) = pencil_eigenvalues(&mut s, &mut t, &mut q, &mut z);
+    Ok((
+        Qz {
+            s,
+            t,
+            q,
+            z,
+            alpha,
+            beta,
+        },
+        count,
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1369,6 +1931,31 @@ mod tests {
             for (i, l) in ev.iter().enumerate() {
                 assert_eq!((l.re < 0.0) == want_stable, i < k, "{ev:?} k={k}");
             }
+        }
+    }
+
+    /// Timing split (run with `--release --ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn timing_split() {
+        let n = 200;
+        let mut seed = 1u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let a = DMatrix::from_fn(n, n, |_, _| rnd());
+        for _ in 0..3 {
+            let mut h: Vec<f64> = a.as_slice().to_vec();
+            let mut z = DMatrix::<f64>::identity(n, n);
+            let t0 = std::time::Instant::now();
+            hessenberg(&mut h, z.as_mut_slice(), n);
+            let t1 = std::time::Instant::now();
+            let its = francis(&mut h, z.as_mut_slice(), n).unwrap();
+            let t2 = std::time::Instant::now();
+            eprintln!("hess {:?} francis {:?} sweeps {its}", t1 - t0, t2 - t1);
         }
     }
 }

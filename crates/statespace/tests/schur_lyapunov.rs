@@ -640,3 +640,109 @@ proptest! {
         prop_assert!(rel_lyap(&sys.a().transpose(), &wo, &cc, true) <= 1e-10);
     }
 }
+
+// ---------------------------------------------------------------------------
+// Generalized Schur form (QZ)
+// ---------------------------------------------------------------------------
+
+fn check_qz(a: &DMatrix<f64>, b: &DMatrix<f64>, f: &statespace::Qz, tol: f64) {
+    let n = a.nrows();
+    let ra = (&f.q * &f.s * f.z.transpose() - a).norm() / a.norm().max(1e-300);
+    let rb = (&f.q * &f.t * f.z.transpose() - b).norm() / b.norm().max(1e-300);
+    assert!(ra < tol && rb < tol, "QZ reconstruction {ra:e} {rb:e}");
+    for u in [&f.q, &f.z] {
+        assert!((u.transpose() * u - DMatrix::identity(n, n)).norm() < tol * n as f64);
+    }
+    for j in 0..n {
+        for i in j + 1..n {
+            assert_eq!(f.t[(i, j)], 0.0, "T({i},{j})");
+            if i > j + 1 {
+                assert_eq!(f.s[(i, j)], 0.0, "S({i},{j})");
+            }
+        }
+    }
+    for i in 0..n.saturating_sub(2) {
+        assert!(
+            f.s[(i + 1, i)] == 0.0 || f.s[(i + 2, i + 1)] == 0.0,
+            "overlapping blocks at {i}"
+        );
+    }
+    assert_eq!(f.alpha.len(), n);
+    assert!(f.beta.iter().all(|&b| b >= 0.0));
+}
+
+#[test]
+fn qz_random_pencils_match_eigenvalues_of_b_inverse_a() {
+    let mut g = Lcg::new(31);
+    for &n in &[1usize, 2, 3, 7, 20, 40] {
+        let a = g.matrix(n, n);
+        let b = g.matrix(n, n) + DMatrix::identity(n, n) * 3.0;
+        let f = statespace::qz(&a, &b).unwrap();
+        check_qz(&a, &b, &f, 1e-13);
+        let ev = linalg::eigenvalues(&linalg::solve(&b, &a).unwrap()).unwrap();
+        let mine: Vec<Complex64> = f.alpha.iter().zip(&f.beta).map(|(a, b)| a / b).collect();
+        same_spectrum(&mine, &ev, 1e-9 * (1.0 + a.norm()));
+        // Reorder: eigenvalues inside the unit disc first.
+        let (o, k) = statespace::ordqz_by(&f, |al, be| al.norm() < be).unwrap();
+        check_qz(&a, &b, &o, 1e-12);
+        let inside = ev.iter().filter(|l| l.norm() < 1.0).count();
+        assert_eq!(k, inside);
+        for i in 0..n {
+            let l = o.alpha[i] / o.beta[i];
+            assert_eq!(l.norm() < 1.0, i < k, "position {i}: {l}");
+        }
+        // Deflating subspace: A Z₁ = Q₁ S₁₁, B Z₁ = Q₁ T₁₁.
+        let z1 = o.z.columns(0, k);
+        let q1 = o.q.columns(0, k);
+        assert!((&a * z1 - q1 * o.s.view((0, 0), (k, k))).norm() < 1e-12 * a.norm());
+        assert!((&b * z1 - q1 * o.t.view((0, 0), (k, k))).norm() < 1e-12 * b.norm());
+    }
+}
+
+#[test]
+fn qz_singular_b_has_infinite_eigenvalues() {
+    // Extended symplectic-like pencil with singular B: two infinite eigenvalues.
+    let a = m(
+        4,
+        4,
+        &[
+            0.5, 1.0, 0.0, 0.2, 0.0, 2.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0,
+        ],
+    );
+    let b = m(
+        4,
+        4,
+        &[
+            1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ],
+    );
+    let f = statespace::qz(&a, &b).unwrap();
+    check_qz(&a, &b, &f, 1e-13);
+    let infinite = f.beta.iter().filter(|&&b| b < 1e-12).count();
+    assert_eq!(infinite, 2, "{:?} {:?}", f.alpha, f.beta);
+    // Finite ones first, then move the finite |λ| < 1 ones ahead.
+    let (o, k) = statespace::ordqz_by(&f, |al, be| al.norm() < be).unwrap();
+    check_qz(&a, &b, &o, 1e-12);
+    for i in 0..4 {
+        assert_eq!(o.alpha[i].norm() < o.beta[i], i < k);
+    }
+}
+
+#[test]
+fn qz_bad_input() {
+    let a = DMatrix::<f64>::identity(3, 3);
+    assert!(matches!(
+        statespace::qz(&a, &DMatrix::zeros(2, 2)),
+        Err(Error::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        statespace::qz(&DMatrix::zeros(2, 3), &a),
+        Err(Error::NotSquare { .. })
+    ));
+    let mut b = a.clone();
+    b[(2, 2)] = f64::NAN;
+    assert!(matches!(
+        statespace::qz(&a, &b),
+        Err(Error::NonFinite { .. })
+    ));
+}
