@@ -37,3 +37,5 @@ pub mod hinf;
 pub use hinf::{hinfsyn, hinfsyn_gamma, HinfOptions, HinfSolution};
 pub mod pseudo;
 pub use pseudo::{care_pseudo, PseudoSolution};
+pub mod nonstandard;
+pub use nonstandard::{nonstandard_x, NonstandardX};
