@@ -264,8 +264,13 @@ pub struct FreqEvaluator {
 /// Scratch space of a [`FreqEvaluator`] (allocated once, reused per point).
 #[derive(Debug, Clone)]
 pub struct FreqWorkspace {
-    mat: Vec<Complex64>,
-    x: Vec<Complex64>,
+    // sI − H in split real/imaginary storage (row-major), so that the row
+    // operations vectorise.
+    mre: Vec<f64>,
+    mim: Vec<f64>,
+    // right-hand sides / solution, column-major n×r, split storage
+    xre: Vec<f64>,
+    xim: Vec<f64>,
 }
 
 impl FreqEvaluator {
@@ -330,8 +335,10 @@ impl FreqEvaluator {
     /// A workspace for [`FreqEvaluator::eval_into`].
     pub fn workspace(&self) -> FreqWorkspace {
         FreqWorkspace {
-            mat: vec![Complex64::new(0.0, 0.0); self.n * self.n],
-            x: vec![Complex64::new(0.0, 0.0); self.n * self.r],
+            mre: vec![0.0; self.n * self.n],
+            mim: vec![0.0; self.n * self.n],
+            xre: vec![0.0; self.n * self.r],
+            xim: vec![0.0; self.n * self.r],
         }
     }
 
@@ -366,94 +373,30 @@ impl FreqEvaluator {
             *out = DMatrix::zeros(self.p, self.m);
         }
         let (n, r, q) = (self.n, self.r, self.q);
-        if ws.mat.len() != n * n || ws.x.len() != n * r {
+        if ws.mre.len() != n * n || ws.xre.len() != n * r {
             *ws = self.workspace();
         }
-        let zero = Complex64::new(0.0, 0.0);
         if n > 0 {
-            let mat = &mut ws.mat;
-            let x = &mut ws.x;
-            // M = sI − H (row-major), X = RHS.
-            for i in 0..n {
-                let lo = i.saturating_sub(1);
-                for j in lo..n {
-                    mat[i * n + j] = Complex64::new(-self.h[i * n + j], 0.0);
-                }
-                mat[i * n + i] += s;
-            }
-            for k in 0..n * r {
-                x[k] = Complex64::new(self.rhs[k], 0.0);
-            }
-            // Hessenberg elimination with partial pivoting (adjacent rows).
-            for k in 0..n - 1 {
-                let a = mat[k * n + k];
-                let bsub = mat[(k + 1) * n + k];
-                if bsub.norm_sqr() > a.norm_sqr() {
-                    for j in k..n {
-                        mat.swap(k * n + j, (k + 1) * n + j);
-                    }
-                    for j in 0..r {
-                        x.swap(k * r + j, (k + 1) * r + j);
-                    }
-                }
-                let piv = mat[k * n + k];
-                let sub = mat[(k + 1) * n + k];
-                if sub == zero {
-                    continue;
-                }
-                if piv == zero {
-                    return Err(singular_point());
-                }
-                let l = sub / piv;
-                mat[(k + 1) * n + k] = zero;
-                let (top, bottom) = mat.split_at_mut((k + 1) * n);
-                let rowk = &top[k * n..k * n + n];
-                let rowk1 = &mut bottom[..n];
-                for j in k + 1..n {
-                    rowk1[j] -= l * rowk[j];
-                }
-                let (xt, xb) = x.split_at_mut((k + 1) * r);
-                let xk = &xt[k * r..k * r + r];
-                for j in 0..r {
-                    xb[j] -= l * xk[j];
-                }
-            }
-            // Back substitution U X = Y, row by row.
-            for i in (0..n).rev() {
-                let piv = mat[i * n + i];
-                if piv == zero {
-                    return Err(singular_point());
-                }
-                let inv = piv.inv();
-                let (head, tail) = x.split_at_mut((i + 1) * r);
-                let xi = &mut head[i * r..];
-                for k in i + 1..n {
-                    let u = mat[i * n + k];
-                    if u != zero {
-                        let xk = &tail[(k - i - 1) * r..(k - i) * r];
-                        for j in 0..r {
-                            xi[j] -= u * xk[j];
-                        }
-                    }
-                }
-                for v in xi.iter_mut() {
-                    *v *= inv;
-                }
-            }
+            hessenberg_solve(&self.h, &self.rhs, n, r, s, ws)?;
         }
         // Y = C' X + D (q×r), G = Y or Yᵀ.
         for i in 0..q {
+            let crow = &self.out[i * n..(i + 1) * n];
             for j in 0..r {
-                let mut acc = zero;
-                for k in 0..n {
-                    acc += ws.x[k * r + j] * self.out[i * n + k];
+                let xr = &ws.xre[j * n..(j + 1) * n];
+                let xi = &ws.xim[j * n..(j + 1) * n];
+                let mut ar = 0.0;
+                let mut ai = 0.0;
+                for ((c, a), b) in crow.iter().zip(xr).zip(xi) {
+                    ar += c * a;
+                    ai += c * b;
                 }
                 let dij = if self.dual {
                     self.d[(j, i)]
                 } else {
                     self.d[(i, j)]
                 };
-                acc += dij;
+                let acc = Complex64::new(ar + dij, ai);
                 if !(acc.re.is_finite() && acc.im.is_finite()) {
                     return Err(singular_point());
                 }
@@ -484,8 +427,158 @@ impl FreqEvaluator {
         out: &mut DMatrix<Complex64>,
     ) -> Result<f64> {
         self.eval_into(self.point(w), ws, out)?;
-        Ok(singular_values_c(out)?.first().copied().unwrap_or(0.0))
+        max_singular_value_c(out)
     }
+}
+
+/// Largest singular value of a complex matrix: √λmax of the smaller Gram
+/// matrix (GGᴴ or GᴴG). The largest eigenvalue of a Hermitian positive
+/// semidefinite matrix is perfectly conditioned, so σ̄ keeps full relative
+/// accuracy (only the small singular values would suffer from squaring).
+pub(crate) fn max_singular_value_c(g: &DMatrix<Complex64>) -> Result<f64> {
+    let (p, m) = g.shape();
+    let k = p.min(m);
+    if k == 0 {
+        return Ok(0.0);
+    }
+    if k == 1 {
+        return Ok(g.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt());
+    }
+    if k > 8 {
+        return Ok(singular_values_c(g)?.first().copied().unwrap_or(0.0));
+    }
+    // Scale to avoid overflow/underflow in the squares.
+    let scale = g
+        .iter()
+        .map(|z| z.re.abs().max(z.im.abs()))
+        .fold(0.0, f64::max);
+    if scale == 0.0 || !scale.is_finite() {
+        return Ok(if scale == 0.0 { 0.0 } else { f64::INFINITY });
+    }
+    let inv = 1.0 / scale;
+    let gram = if p <= m {
+        faer::Mat::<faer::c64>::from_fn(p, p, |i, j| {
+            let mut acc = Complex64::new(0.0, 0.0);
+            for l in 0..m {
+                acc += g[(i, l)] * g[(j, l)].conj();
+            }
+            acc * (inv * inv)
+        })
+    } else {
+        faer::Mat::<faer::c64>::from_fn(m, m, |i, j| {
+            let mut acc = Complex64::new(0.0, 0.0);
+            for l in 0..p {
+                acc += g[(l, i)].conj() * g[(l, j)];
+            }
+            acc * (inv * inv)
+        })
+    };
+    let ev = gram
+        .self_adjoint_eigenvalues(faer::Side::Lower)
+        .map_err(|_| Error::NoConvergence {
+            what: "Hermitian eigenvalues (largest singular value)",
+            iterations: 0,
+        })?;
+    let lmax = ev.iter().copied().fold(0.0, f64::max);
+    Ok(lmax.max(0.0).sqrt() * scale)
+}
+
+/// Solves `(sI − H) X = R` for upper Hessenberg H (row-major n×n) and R
+/// (row-major n×r) by Gaussian elimination with adjacent-row partial
+/// pivoting, leaving X column-major in `ws.xre`/`ws.xim`.
+fn hessenberg_solve(
+    h: &[f64],
+    rhs: &[f64],
+    n: usize,
+    r: usize,
+    s: Complex64,
+    ws: &mut FreqWorkspace,
+) -> Result<()> {
+    let (mre, mim) = (&mut ws.mre, &mut ws.mim);
+    let (xre, xim) = (&mut ws.xre, &mut ws.xim);
+    for i in 0..n {
+        let lo = i.saturating_sub(1);
+        for j in lo..n {
+            mre[i * n + j] = -h[i * n + j];
+            mim[i * n + j] = 0.0;
+        }
+        mre[i * n + i] += s.re;
+        mim[i * n + i] += s.im;
+    }
+    for k in 0..n {
+        for j in 0..r {
+            xre[j * n + k] = rhs[k * r + j];
+            xim[j * n + k] = 0.0;
+        }
+    }
+    for k in 0..n - 1 {
+        let (d, e) = (k * n + k, (k + 1) * n + k);
+        let a2 = mre[d] * mre[d] + mim[d] * mim[d];
+        let b2 = mre[e] * mre[e] + mim[e] * mim[e];
+        if b2 > a2 {
+            for j in k..n {
+                mre.swap(k * n + j, (k + 1) * n + j);
+                mim.swap(k * n + j, (k + 1) * n + j);
+            }
+            for j in 0..r {
+                xre.swap(j * n + k, j * n + k + 1);
+                xim.swap(j * n + k, j * n + k + 1);
+            }
+        }
+        let piv = Complex64::new(mre[d], mim[d]);
+        let sub = Complex64::new(mre[e], mim[e]);
+        if sub.re == 0.0 && sub.im == 0.0 {
+            continue;
+        }
+        if piv.re == 0.0 && piv.im == 0.0 {
+            return Err(singular_point());
+        }
+        let l = sub / piv;
+        mre[e] = 0.0;
+        mim[e] = 0.0;
+        {
+            let (top, bot) = mre.split_at_mut((k + 1) * n);
+            let (topi, boti) = mim.split_at_mut((k + 1) * n);
+            let ur = &top[k * n + k + 1..k * n + n];
+            let ui = &topi[k * n + k + 1..k * n + n];
+            let vr = &mut bot[k + 1..n];
+            let vi = &mut boti[k + 1..n];
+            for (((vr, vi), ur), ui) in vr.iter_mut().zip(vi.iter_mut()).zip(ur).zip(ui) {
+                *vr -= l.re * ur - l.im * ui;
+                *vi -= l.re * ui + l.im * ur;
+            }
+        }
+        for j in 0..r {
+            let (a, b) = (xre[j * n + k], xim[j * n + k]);
+            xre[j * n + k + 1] -= l.re * a - l.im * b;
+            xim[j * n + k + 1] -= l.re * b + l.im * a;
+        }
+    }
+    // Back substitution with the upper triangular factor, column by column.
+    for i in (0..n).rev() {
+        let piv = Complex64::new(mre[i * n + i], mim[i * n + i]);
+        if piv.re == 0.0 && piv.im == 0.0 {
+            return Err(singular_point());
+        }
+        let inv = piv.inv();
+        let ur = &mre[i * n + i + 1..i * n + n];
+        let ui = &mim[i * n + i + 1..i * n + n];
+        for j in 0..r {
+            let col = j * n;
+            let (mut ar, mut ai) = (xre[col + i], xim[col + i]);
+            {
+                let xr = &xre[col + i + 1..col + n];
+                let xi = &xim[col + i + 1..col + n];
+                for (((ur, ui), xr), xi) in ur.iter().zip(ui).zip(xr).zip(xi) {
+                    ar -= ur * xr - ui * xi;
+                    ai -= ur * xi + ui * xr;
+                }
+            }
+            xre[col + i] = ar * inv.re - ai * inv.im;
+            xim[col + i] = ar * inv.im + ai * inv.re;
+        }
+    }
+    Ok(())
 }
 
 fn singular_point() -> Error {

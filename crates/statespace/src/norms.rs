@@ -383,78 +383,47 @@ pub fn hinf_norm_with(sys: &StateSpace, settings: &HinfSettings) -> Result<HinfN
     };
 
     // --- 1. Lower bound ---------------------------------------------------
-    let mut cand: Vec<f64> = Vec::with_capacity(2 * n + 64);
-    cand.push(0.0);
-    let wmax_pole = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    for z in &poles {
-        match ts {
-            None => {
-                if z.im > 0.0 || z.im == 0.0 {
-                    cand.push(z.norm());
-                    cand.push(z.im.abs());
-                }
-            }
-            Some(t) => {
-                if z.norm() > 0.0 {
-                    let lz = z.ln();
-                    cand.push(lz.im.abs() / t);
-                    cand.push(lz.norm() / t);
-                }
-            }
-        }
-    }
-    // Coarse logarithmic grid over the range of the dynamics.
-    let (glo, ghi) = match ts {
-        None => {
-            let wmin = poles
-                .iter()
-                .map(|z| z.norm())
-                .filter(|&x| x > 0.0)
-                .fold(f64::INFINITY, f64::min);
-            let wmin = if wmin.is_finite() { wmin } else { 1.0 };
-            (wmin * 0.1, wmax_pole.max(wmin) * 10.0)
-        }
-        Some(t) => (1e-3 / t, std::f64::consts::PI / t),
-    };
-    let ngrid = 40;
-    for k in 0..ngrid {
-        let f = k as f64 / (ngrid - 1) as f64;
-        cand.push(glo * (ghi / glo).powf(f));
-    }
-    if let Some(t) = top {
-        cand.push(t);
-    }
-    cand.retain(|x| x.is_finite());
-    for x in cand.iter_mut() {
-        if let Some(t) = top {
-            *x = x.min(t);
-        }
-    }
-    cand.sort_by(|x, y| x.total_cmp(y));
-    cand.dedup_by(|x, y| (*x - *y).abs() <= 1e-12 * y.abs());
-    let mut best_w = f64::INFINITY;
-    let mut best = dinf;
-    let mut best_idx = None;
+    let cand = candidate_frequencies(&poles, ts);
     let mut vals = Vec::with_capacity(cand.len());
-    for (i, &w) in cand.iter().enumerate() {
-        let v = sg.at(w)?;
-        vals.push(v);
+    for &w in &cand {
+        vals.push(sg.at(w)?);
+    }
+    let mut best = dinf;
+    let mut best_w = if ts.is_some() {
+        top.unwrap_or(0.0)
+    } else {
+        f64::INFINITY
+    };
+    if ts.is_some() {
+        // The Nyquist point is among the candidates; σ̄(D) is not a value
+        // of a discrete response.
+        best = 0.0;
+    }
+    for (k, &v) in vals.iter().enumerate() {
         if v > best {
             best = v;
-            best_w = w;
-            best_idx = Some(i);
+            best_w = cand[k];
         }
     }
-    if let Some(i) = best_idx {
+    // Refine the best few local maxima of the candidate set.
+    let mut loc: Vec<usize> = (0..cand.len())
+        .filter(|&i| {
+            (i == 0 || vals[i] >= vals[i - 1]) && (i + 1 == cand.len() || vals[i] >= vals[i + 1])
+        })
+        .collect();
+    loc.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
+    for &i in loc.iter().take(REFINED_CANDIDATES) {
         let lo = if i > 0 { cand[i - 1] } else { 0.0 };
         let hi = if i + 1 < cand.len() {
             cand[i + 1]
         } else {
             top.unwrap_or(cand[i] * 10.0)
         };
-        let (w, v) = refine_peak(&mut sg, lo, hi, best_w, best, 1e-9)?;
-        best_w = w;
-        best = v;
+        let (w, v) = refine_peak(&mut sg, lo, hi, cand[i], vals[i], 1e-9)?;
+        if v > best {
+            best = v;
+            best_w = w;
+        }
     }
     if best == 0.0 {
         return Ok(HinfNorm {
@@ -477,18 +446,25 @@ pub fn hinf_norm_with(sys: &StateSpace, settings: &HinfSettings) -> Result<HinfN
         let nus = imaginary_axis_frequencies(&ha, &hb, &hc, &hd, gamma)?;
         let ws: Vec<f64> = nus.iter().map(|&x| to_omega(x)).collect();
         let mut improved = false;
-        let mut interval = (0.0, 0.0);
         let mut new_best = best;
         let mut new_w = best_w;
         for k in 0..ws.len().saturating_sub(1) {
             let (l, r) = (ws[k], ws[k + 1]);
             let mid = 0.5 * (l + r);
             let v = sg.at(mid)?;
-            if v > new_best {
-                new_best = v;
-                new_w = mid;
-                interval = (l, r);
-                improved = true;
+            // Only a midpoint above the tested level γ proves a genuine
+            // interval: near a peak, rounding can put the two coalescing
+            // eigenvalues on the axis at a level just above the maximum,
+            // and their midpoint then merely reproduces the peak value.
+            if v > gamma {
+                // Refine every interval that rises above the level: the
+                // next test then usually certifies the global peak.
+                let (w, v) = refine_peak(&mut sg, l, r, mid, v, 1e-9)?;
+                if v > new_best {
+                    new_best = v;
+                    new_w = w;
+                    improved = true;
+                }
             }
         }
         if !improved {
@@ -498,14 +474,91 @@ pub fn hinf_norm_with(sys: &StateSpace, settings: &HinfSettings) -> Result<HinfN
                 iterations: it,
             });
         }
-        let (w, v) = refine_peak(&mut sg, interval.0, interval.1, new_w, new_best, 1e-9)?;
-        best = v;
-        best_w = w;
+        best = new_best;
+        best_w = new_w;
     }
     Err(Error::NoConvergence {
         what: "hinf_norm level-set iteration",
         iterations: settings.max_iterations,
     })
+}
+
+/// How many local maxima of the initial candidate set are refined.
+const REFINED_CANDIDATES: usize = 3;
+/// At most this many pole frequencies (the least damped) seed the bound.
+const MAX_POLE_CANDIDATES: usize = 40;
+/// Points of the coarse logarithmic grid added to the pole frequencies.
+const GRID_POINTS: usize = 30;
+
+/// Sorted candidate frequencies for the initial lower bound: 0, the
+/// frequencies of the least damped poles, a coarse logarithmic grid over the
+/// range of the dynamics and, for discrete models, the Nyquist frequency.
+fn candidate_frequencies(poles: &[Complex64], ts: Option<f64>) -> Vec<f64> {
+    // (damping, frequency) per pole of non-negative imaginary part
+    let mut pf: Vec<(f64, f64)> = Vec::with_capacity(poles.len());
+    for z in poles {
+        if z.im < 0.0 {
+            continue;
+        }
+        match ts {
+            None => {
+                let w = z.norm();
+                if w > 0.0 && z.im > 0.0 {
+                    pf.push((-z.re / w, w));
+                }
+            }
+            Some(t) => {
+                if z.norm() > 0.0 && z.im > 0.0 {
+                    let lz = z.ln(); // continuous-equivalent pole
+                    let w = lz.norm();
+                    pf.push((-lz.re / w, lz.im.abs() / t));
+                }
+            }
+        }
+    }
+    pf.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut cand: Vec<f64> = vec![0.0];
+    cand.extend(pf.iter().take(MAX_POLE_CANDIDATES).map(|x| x.1));
+    let mags: Vec<f64> = poles
+        .iter()
+        .map(|z| match ts {
+            None => z.norm(),
+            Some(t) => {
+                if z.norm() > 0.0 {
+                    z.ln().norm() / t
+                } else {
+                    0.0
+                }
+            }
+        })
+        .filter(|&x| x > 0.0 && x.is_finite())
+        .collect();
+    let wmin = mags.iter().copied().fold(f64::INFINITY, f64::min);
+    let wmax = mags.iter().copied().fold(0.0, f64::max);
+    let (glo, ghi) = if wmin.is_finite() {
+        (wmin * 0.1, wmax * 10.0)
+    } else {
+        (0.1, 10.0)
+    };
+    let top = ts.map(|t| std::f64::consts::PI / t);
+    let (glo, ghi) = match top {
+        Some(t) => (glo.min(t * 1e-3), ghi.min(t)),
+        None => (glo, ghi),
+    };
+    for k in 0..GRID_POINTS {
+        let f = k as f64 / (GRID_POINTS - 1) as f64;
+        cand.push(glo * (ghi / glo).powf(f));
+    }
+    if let Some(t) = top {
+        cand.push(t);
+        for x in cand.iter_mut() {
+            *x = x.min(t);
+        }
+    }
+    cand.retain(|x| x.is_finite() && *x >= 0.0);
+    cand.sort_by(|x, y| x.total_cmp(y));
+    cand.dedup_by(|x, y| (*x - *y).abs() <= 1e-12 * y.abs());
+    cand
 }
 
 /// H2 norm from the controllability Gramian P (`crate::gram`, Bartels–Stewart):
