@@ -14,6 +14,8 @@
 #![deny(missing_docs)]
 
 mod delay;
+pub mod disturbance;
+pub mod eccentricity;
 pub mod error;
 pub mod linear;
 pub mod params;
@@ -21,6 +23,12 @@ pub mod rolling;
 pub mod setup;
 pub mod sim;
 
+pub use disturbance::{
+    run_on, run_scenario, Actuator, ControlLoop, Disturbances, Eccentricity, EntryThickness,
+    InputStep, NoiseSource, ParameterVariation, Scenario, ScenarioResult, SensorNoise, Signal,
+    Sine, Step,
+};
+pub use eccentricity::{EccentricityEstimator, EccentricitySettings, GoodwinFilter};
 pub use error::{MillError, Result};
 pub use linear::{InfluenceCoefficients, Interaction, LinearMill, ThirdOrder};
 pub use params::{Material, MillParams, Schedule, StandParams, KGF_MM2_TO_MPA};

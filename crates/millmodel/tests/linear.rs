@@ -208,6 +208,7 @@ fn rel_err_grouped(nl: &DMatrix<f64>, lin: &DMatrix<f64>, n: usize) -> Vec<f64> 
 fn coupled_model_matches_full_mill() {
     for (input, amp) in [(0usize, 0.002), (3, 2.0), (5, 1.0), (1, 0.002)] {
         let e = coupled_vs_full(input, amp, 1000);
+        eprintln!("coupled, input {input}: relative errors {e:?}");
         assert!(
             e.iter().all(|&x| x < 0.01),
             "input {input}: relative errors {e:?}"
@@ -243,6 +244,7 @@ fn third_and_fourth_order_agree_in_singular_values_below_10hz() {
             worst = worst.max(db.abs());
         }
     }
+    eprintln!("3rd vs 4th order: largest sigma difference {worst} dB below 10 Hz");
     assert!(worst < 1.0, "largest difference {worst} dB");
 }
 
