@@ -367,13 +367,25 @@ fn leading(sys: &StateSpace, k: usize) -> Result<StateSpace> {
 /// (controllability staircase), then the unobservable part of what is left
 /// (observability staircase). Both steps are orthogonal; the transfer
 /// function is unchanged up to the tolerance. `tol` is the absolute rank
-/// tolerance of both staircases (default `n·ε·‖[A B]‖_F`, resp.
-/// `n·ε·‖[Aᵀ Cᵀ]‖_F` of the reduced model).
+/// tolerance of both staircases. The default is MATLAB's `minreal` choice,
+/// `√ε·‖[A B]‖_F` (resp. `√ε·‖[Aᵀ Cᵀ]‖_F` of the controllable part): models
+/// built by interconnection carry cancellations that are exact only up to
+/// rounding amplified by the conditioning of the construction, which the
+/// strict `n·ε` tolerance of [`is_controllable`] would keep as states.
 pub fn minreal_info(sys: &StateSpace, tol: Option<f64>) -> Result<MinimalRealization> {
     let n = sys.nstates();
-    let cf = ctrbf(sys, tol)?;
+    let loose = |a: &DMatrix<f64>, b: &DMatrix<f64>| -> Result<f64> {
+        match tol {
+            Some(_) => pair_tolerance(a, b, tol),
+            None => Ok(
+                (f64::EPSILON.sqrt() * (a.norm_squared() + b.norm_squared()).sqrt())
+                    .max(f64::MIN_POSITIVE),
+            ),
+        }
+    };
+    let cf = ctrbf(sys, Some(loose(sys.a(), sys.b())?))?;
     let sc = leading(&cf.sys, cf.dim)?;
-    let of = obsvf(&sc, tol)?;
+    let of = obsvf(&sc, Some(loose(sc.a(), &sc.c().transpose())?))?;
     let so = leading(&of.sys, of.dim)?;
     // x_min = T_o[..no, :] · T_c[..nc, :] · x
     let projection = of.t.rows(0, of.dim) * cf.t.rows(0, cf.dim);

@@ -50,9 +50,9 @@
 use super::householder::Reflectors;
 use crate::linalg::{thin_svd, view};
 use crate::{Error, Result, StateSpace};
+use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::gevd::{gevd_real, gevd_scratch, ComputeEigenvectors};
-use faer::diag::Diag;
 use faer::Par;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -233,9 +233,23 @@ pub(crate) fn generalized_eigenvalues(
         iterations: 0,
     })?;
     let (re, im, beta) = (re.column_vector(), im.column_vector(), beta.column_vector());
-    Ok((0..n)
-        .map(|i| (Complex64::new(re[i], im[i]), beta[i]))
-        .collect())
+    // For a complex pair faer's raw output is reliable for the first member
+    // only (the second α is not scaled to the shared β); like faer's own
+    // `generalized_eigen`, take the conjugate of the first.
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        if im[i] != 0.0 && i + 1 < n {
+            let z = Complex64::new(re[i], im[i]);
+            out.push((z, beta[i]));
+            out.push((z.conj(), beta[i]));
+            i += 2;
+        } else {
+            out.push((Complex64::new(re[i], im[i]), beta[i]));
+            i += 1;
+        }
+    }
+    Ok(out)
 }
 
 /// Transmission zeros of `sys` with an explicit absolute rank tolerance
