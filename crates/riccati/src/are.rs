@@ -618,7 +618,10 @@ pub(crate) fn finish(
         Kind::Discrete => 1.0 - ev.iter().map(|z| z.norm()).fold(0.0, f64::max),
     };
     let margin = if ev.is_empty() { f64::INFINITY } else { margin };
-    if opts.require_stabilizing && !(margin > 0.0) {
+    // Strict test up to rounding: an eigenvalue within 1e3·n·ε·‖A_cl‖ of the
+    // boundary is on it (otherwise a rotation with X = 0 would "stabilise").
+    let boundary = 1e3 * (p.a.nrows().max(1) as f64) * f64::EPSILON * acl.norm().max(1.0);
+    if opts.require_stabilizing && !(margin > boundary) {
         return Err(match p.kind {
             Kind::Continuous => Error::NoStabilizingSolution {
                 measure: "max Re λ(A − BK)",

@@ -45,7 +45,8 @@ proptest! {
         prop_assert!(sd.stability_margin > 0.0);
         prop_assert!((&sd.x - sd.x.transpose()).norm() <= 1e-12 * sd.x.norm());
         let ss = care_with(&a, &b, &q, &r, Some(&s), &AreOptions::default().method(AreMethod::Schur)).unwrap();
-        prop_assert!(rel(&ss.x, &sd.x) <= 1e-8, "methods differ: {}", rel(&ss.x, &sd.x));
+        // Agreement to 1e-7: some draws have condition numbers near 1e8.
+        prop_assert!(rel(&ss.x, &sd.x) <= 1e-7, "methods differ: {}", rel(&ss.x, &sd.x));
     }
 
     #[test]
@@ -56,7 +57,8 @@ proptest! {
         prop_assert!(sd.stability_margin > 0.0);
         prop_assert!((&sd.x - sd.x.transpose()).norm() <= 1e-12 * sd.x.norm());
         let ss = dare_with(&a, &b, &q, &r, Some(&s), &AreOptions::default().method(AreMethod::Schur)).unwrap();
-        prop_assert!(rel(&ss.x, &sd.x) <= 1e-8, "methods differ: {}", rel(&ss.x, &sd.x));
+        // Agreement to 1e-7: some draws have condition numbers near 1e8.
+        prop_assert!(rel(&ss.x, &sd.x) <= 1e-7, "methods differ: {}", rel(&ss.x, &sd.x));
     }
 
     /// Singular A (rank-deficient, with a zero eigenvalue) still works.
@@ -205,4 +207,22 @@ fn bad_input_named() {
         care(&a, &b, &qa, &r, None),
         Err(Error::NotSymmetric { .. })
     ));
+}
+
+#[test]
+fn dare_boundary_eigenvalues_are_named() {
+    // Rotation on the unit circle, unobservable from Q = 0: the symplectic
+    // pencil has eigenvalues on the unit circle.
+    let (c, s) = (0.6f64, 0.8f64);
+    let a = dmatrix![c, s; -s, c];
+    let b = dmatrix![0.0; 1.0];
+    let q = DMatrix::zeros(2, 2);
+    let r = dmatrix![1.0];
+    match dare(&a, &b, &q, &r, None) {
+        Err(Error::EigenvaluesOnBoundary { count, closest, .. }) => {
+            assert!(count >= 2);
+            assert!(closest < 1e-8);
+        }
+        other => panic!("expected EigenvaluesOnBoundary, got {other:?}"),
+    }
 }

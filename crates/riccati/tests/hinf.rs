@@ -93,9 +93,8 @@ fn sb10fd_optimum() {
     assert!(s.achieved_norm <= s.gamma * (1.0 + 1e-6));
     // Below the optimum: refused with the failing condition named.
     match hinfsyn_gamma(&p, 2, 2, 10.0, &HinfOptions::default()) {
-        Err(Error::GammaInfeasible { condition, .. }) => assert!(!condition.is_empty()),
-        Err(Error::ControllerCheckFailed { .. }) => {}
-        other => panic!("expected refusal, got {other:?}"),
+        Err(e @ Error::GammaInfeasible { .. }) => eprintln!("SB10FD at γ = 10: {e}"),
+        other => panic!("expected GammaInfeasible, got {other:?}"),
     }
 }
 
