@@ -192,7 +192,7 @@ fn refine_peak(
     f0: f64,
     rel_tol: f64,
 ) -> Result<(f64, f64)> {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+    if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return Ok((x0, f0));
     }
     const CGOLD: f64 = 0.381_966_011_250_105;

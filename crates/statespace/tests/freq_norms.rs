@@ -140,6 +140,8 @@ fn slicot_ab13dd() {
     let g = StateSpace::new(a, b, cc, d).unwrap();
     let h = hinf_norm(&g).unwrap();
     let norm = 5.000000001e5;
+    // the printed result (≈ √2, the frequency of the least damped mode)
+    #[allow(clippy::approx_constant)]
     let peak = 1.414213562;
     assert!(
         ((h.value - norm) / norm).abs() <= 1e-6,

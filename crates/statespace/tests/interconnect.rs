@@ -331,9 +331,11 @@ proptest! {
         }
         check(select(&g1, &[nu], &[ny]))?;
         check(scale_inputs(&g1, &vec![1.0; nu]))?;
-        check(scale_outputs(&g1, &[f64::NAN]))
-            .map(|_| ())
-            .or_else(|_| Ok::<(), TestCaseError>(()))?;
+        let nan_rejected = matches!(
+            scale_outputs(&g1, &[f64::NAN]),
+            Err(Error::NonFinite { .. }) | Err(Error::DimensionMismatch { .. })
+        );
+        prop_assert!(nan_rejected);
     }
 }
 
