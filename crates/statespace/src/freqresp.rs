@@ -554,7 +554,11 @@ fn hessenberg_solve(
             xim[j * n + k + 1] -= l.re * b + l.im * a;
         }
     }
-    // Back substitution with the upper triangular factor, column by column.
+    // Back substitution with the upper triangular factor: one pass over
+    // each row of U serves up to four right-hand sides at once (U is the
+    // large operand; reading it once per block keeps the kernel cache-bound
+    // rather than memory-bound).
+    const W: usize = 4;
     for i in (0..n).rev() {
         let piv = Complex64::new(mre[i * n + i], mim[i * n + i]);
         if piv.re == 0.0 && piv.im == 0.0 {
@@ -563,19 +567,29 @@ fn hessenberg_solve(
         let inv = piv.inv();
         let ur = &mre[i * n + i + 1..i * n + n];
         let ui = &mim[i * n + i + 1..i * n + n];
-        for j in 0..r {
-            let col = j * n;
-            let (mut ar, mut ai) = (xre[col + i], xim[col + i]);
-            {
+        let mut jc = 0;
+        while jc < r {
+            let w = W.min(r - jc);
+            let mut ar = [0.0f64; W];
+            let mut ai = [0.0f64; W];
+            for t in 0..w {
+                let col = (jc + t) * n;
                 let xr = &xre[col + i + 1..col + n];
                 let xi = &xim[col + i + 1..col + n];
-                for (((ur, ui), xr), xi) in ur.iter().zip(ui).zip(xr).zip(xi) {
-                    ar -= ur * xr - ui * xi;
-                    ai -= ur * xi + ui * xr;
+                let (mut sr, mut si) = (0.0, 0.0);
+                for (((u_r, u_i), x_r), x_i) in ur.iter().zip(ui).zip(xr).zip(xi) {
+                    sr += u_r * x_r - u_i * x_i;
+                    si += u_r * x_i + u_i * x_r;
                 }
+                ar[t] = xre[col + i] - sr;
+                ai[t] = xim[col + i] - si;
             }
-            xre[col + i] = ar * inv.re - ai * inv.im;
-            xim[col + i] = ar * inv.im + ai * inv.re;
+            for t in 0..w {
+                let col = (jc + t) * n;
+                xre[col + i] = ar[t] * inv.re - ai[t] * inv.im;
+                xim[col + i] = ar[t] * inv.im + ai[t] * inv.re;
+            }
+            jc += w;
         }
     }
     Ok(())
