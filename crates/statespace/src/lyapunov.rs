@@ -117,12 +117,7 @@ fn blocks(t: &[f64], n: usize) -> Vec<(usize, usize)> {
 fn solve_quasi(s: &[f64], n: usize, t: &[f64], m: usize, f: &mut [f64], kind: Kind) -> bool {
     let sb = blocks(s, n);
     let tb = blocks(t, m);
-    let smax = s.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    let tmax = t.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    let smin = match kind {
-        Kind::Continuous => (EPS * (smax + tmax)).max(f64::MIN_POSITIVE / EPS),
-        Kind::Discrete => (EPS * (smax * tmax).max(1.0)).max(f64::MIN_POSITIVE / EPS),
-    };
+    let tiny = f64::MIN_POSITIVE / EPS;
     let mut perturbed = false;
     let mut w = vec![0.0f64; n * 2];
     let mut sw = vec![0.0f64; n * 2];
@@ -216,6 +211,11 @@ fn solve_quasi(s: &[f64], n: usize, t: &[f64], m: usize, f: &mut [f64], kind: Ki
                     }
                 }
             }
+            // Complete pivoting is backward stable for these tiny systems even
+            // when K is badly scaled (a standardised 2×2 block may hold 1e5 and
+            // 1e-6): near-singularity was decided on the spectra beforehand, so
+            // pivots are only guarded against exact breakdown here.
+            let smin = tiny;
             perturbed |= small_solve(&mut k[..p * p], &mut b[..p], p, smin);
             for c in 0..bj {
                 for r in 0..bi {
@@ -648,5 +648,24 @@ mod tests {
         // λ = 1 in discrete time: λ·λ = 1.
         let a = m(2, 2, &[1.0, 0.3, 0.0, 0.5]);
         assert!(matches!(dlyap(&a, &q), Err(Error::IllPosed { .. })));
+    }
+
+    #[test]
+    fn lightly_damped_discrete_pair() {
+        // |λ| = 0.99995, a rotation-like 2×2 block (regression from proptest).
+        let a = m(
+            2,
+            2,
+            &[
+                0.9949627289833098,
+                0.0099499589573428,
+                -0.0099499589573428,
+                0.9949627289833098,
+            ],
+        );
+        for q in [DMatrix::identity(2, 2), DMatrix::zeros(2, 2)] {
+            let s = dlyap_with_info(&a, &q).unwrap();
+            assert!(s.residual < 1e-12, "{}", s.residual);
+        }
     }
 }

@@ -450,6 +450,28 @@ fn ill_posed_equations_name_the_eigenvalues() {
     ));
 }
 
+/// Regression from the nasty generator: a standardised 2×2 block with
+/// entries 8.5e4 and 1.1e-6 (badly scaled complex pair, |λ| = 0.845).
+#[test]
+fn dlyap_badly_balanced_complex_pair() {
+    let a = DMatrix::from_column_slice(
+        2,
+        2,
+        &[
+            0.8366158764612307,
+            -85114.93269809509,
+            1.0973611090425311e-6,
+            0.7410172160696445,
+        ],
+    );
+    let b = DMatrix::from_column_slice(2, 1, &[-0.00034150974071421646, 185.91907028492244]);
+    let q = &b * b.transpose();
+    let x = dlyap(&a, &q).unwrap();
+    assert!(rel_lyap(&a, &x, &q, true) < 1e-12);
+    let x = lyap(&(&a - DMatrix::identity(2, 2)), &q).unwrap();
+    assert!(rel_lyap(&(&a - DMatrix::identity(2, 2)), &x, &q, false) < 1e-12);
+}
+
 #[test]
 fn nonsymmetric_q_gives_the_general_solution() {
     let a = m(3, 3, &[-1.0, 2.0, 0.0, -2.0, -1.0, 1.0, 0.0, 0.0, -3.0]);
@@ -472,7 +494,12 @@ fn rel_lyap(a: &DMatrix<f64>, x: &DMatrix<f64>, q: &DMatrix<f64>, discrete: bool
     };
     let na = a.norm();
     let scale = if discrete { na * na + 1.0 } else { na };
-    r.norm() / (scale * x.norm() + q.norm())
+    let denom = scale * x.norm() + q.norm();
+    if denom == 0.0 {
+        r.norm()
+    } else {
+        r.norm() / denom
+    }
 }
 
 fn rhs(sys: &StateSpace) -> DMatrix<f64> {
