@@ -498,6 +498,43 @@ fn malformed_input_is_an_error() {
     ));
 }
 
+#[test]
+fn hankel_singular_values_known() {
+    // b c / (s − a), a < 0: W_c = b²/(2|a|), W_o = c²/(2|a|), σ = |bc|/(2|a|).
+    let g = StateSpace::new(dmatrix![-4.0], dmatrix![2.0], dmatrix![3.0], dmatrix![1.0]).unwrap();
+    assert!((hsvd(&g).unwrap()[0] - 6.0 / 8.0).abs() < 1e-14);
+    // Discrete b c/(z − a): W = b²/(1 − a²), σ = |bc|/(1 − a²).
+    let gd = StateSpace::new_discrete(
+        dmatrix![0.5],
+        dmatrix![1.0],
+        dmatrix![3.0],
+        dmatrix![0.0],
+        0.1,
+    )
+    .unwrap();
+    assert!((hsvd(&gd).unwrap()[0] - 3.0 / 0.75).abs() < 1e-13);
+    // Non-minimal: two copies of 1/(s+1), i.e. 2/(s+1) of order 2: one HSV
+    // equal to 1 and one zero.
+    let g2 = StateSpace::new(
+        dmatrix![-1.0, 0.0; 0.0, -1.0],
+        dmatrix![1.0; 1.0],
+        dmatrix![1.0, 1.0],
+        dmatrix![0.0],
+    )
+    .unwrap();
+    let h = hsvd(&g2).unwrap();
+    // 2/(s+1): σ = 2·1/2 = 1.
+    assert!((h[0] - 1.0).abs() < 1e-14 && h[1].abs() < 1e-7, "{h:?}");
+    let b = balreal(&g2).unwrap();
+    assert_eq!(b.removed, 1);
+    assert_eq!(b.sys.nstates(), 1);
+    assert!((b.sys.a()[(0, 0)] + 1.0).abs() < 1e-12);
+    // Unstable: no Gramians.
+    let u = StateSpace::new(dmatrix![1.0], dmatrix![1.0], dmatrix![1.0], dmatrix![0.0]).unwrap();
+    assert!(matches!(hsvd(&u), Err(Error::Unstable { .. })));
+    assert!(matches!(balreal(&u), Err(Error::Unstable { .. })));
+}
+
 // ---------------------------------------------------------------- properties
 
 fn domains() -> impl Strategy<Value = TimeDomain> {
@@ -723,6 +760,39 @@ proptest! {
         );
     }
 
+    /// balreal: both Gramians of the balanced model equal diag(σ), the
+    /// Hankel singular values are similarity invariant and the frequency
+    /// response is unchanged.
+    #[test]
+    fn balreal_balances(
+        (g, t) in domains().prop_flat_map(|dom| stable_system(Dims::new((1, 10), (1, 3), (1, 3)), dom))
+            .prop_flat_map(|g| { let n = g.nstates(); (Just(g), similarity(n)) })
+    ) {
+        let b = balreal(&g).unwrap();
+        let k = b.sys.nstates();
+        let s1 = b.hsv[0];
+        let wc = gram(&b.sys, GramKind::Controllability).unwrap();
+        let wo = gram(&b.sys, GramKind::Observability).unwrap();
+        let dg = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(k, b.hsv.iter().copied().take(k)));
+        let tol = 1e-7 * s1 * cond(&b.t.rows(0, k).into_owned()).max(1.0).min(1e6);
+        prop_assert!((&wc - &dg).norm() <= tol, "Wc {wc} vs {dg}");
+        prop_assert!((&wo - &dg).norm() <= tol, "Wo {wo} vs {dg}");
+        prop_assert!(b.hsv.windows(2).all(|w| w[0] >= w[1]));
+        let h2 = hsvd(&ss2ss(&g, &t).unwrap()).unwrap();
+        for (x, y) in b.hsv.iter().zip(h2.iter()) {
+            // Large HSVs are well conditioned; tiny ones only to √ε·σ₁.
+            prop_assert!((x - y).abs() <= 1e-9 * s1 * cond(&t) + 1e-6 * s1, "{:?} vs {:?}", b.hsv, h2);
+        }
+        for w in [0.05, 0.7, 3.0] {
+            let s = match g.domain() {
+                TimeDomain::Continuous => Complex64::new(0.0, w),
+                TimeDomain::Discrete { ts } => Complex64::from_polar(1.0, w * ts),
+            };
+            let e = (eval_tf(&g, s) - eval_tf(&b.sys, s)).norm();
+            prop_assert!(e <= 1e-7 * (1.0 + eval_tf(&g, s).norm()), "{e}");
+        }
+    }
+
     /// Arbitrary shapes and entries (NaN and infinities included) never panic.
     #[test]
     fn malformed_input_never_panics(
@@ -743,6 +813,8 @@ proptest! {
             let _ = tzeros_tol(&g, tol);
             let _ = minreal(&g, tol);
             let _ = dcgain(&g);
+            let _ = balreal(&g);
+            let _ = hsvd(&g);
             let _ = ss2ss(&g, &a);
             prop_assert!(poles(&g).unwrap().len() == g.nstates());
         }

@@ -11,6 +11,8 @@
 //!   [`is_detectable`], [`ctrbf`], [`obsvf`], [`minreal`]: orthogonal
 //!   staircase forms (see the `staircase` submodule docs).
 //! - [`ss2ss`], [`dcgain`], [`ctrb`], [`obsv`].
+//! - [`hsvd`], [`balreal`]: Hankel singular values and balanced
+//!   realisation (square-root method on the Gramians of [`crate::gram`]).
 //!
 //! # Method
 //! Eigenvalues by faer's Hessenberg/Francis QR; zeros by the Emami-Naeini –
@@ -35,10 +37,12 @@
 //!   theory", IEEE TAC 26(1), 111–129, 1981.
 //! - SLICOT AB01ND (staircase), AB08ND (zeros), TB01PD (minimal realisation).
 
+mod balance;
 mod householder;
 mod staircase;
 mod zeros;
 
+pub use balance::{balreal, hsvd, Balanced};
 pub use staircase::{
     ctrbf, is_controllable, is_detectable, is_observable, is_stabilizable, minreal, minreal_info,
     obsvf, MinimalRealization, Staircase,
