@@ -1,12 +1,46 @@
-//! Criterion benchmarks of the identification routines.
+//! Criterion benchmarks: MOESP and PO-MOESP on the seed-003-sized problem
+//! (6000 samples, 2 inputs, 2 outputs, 20 block rows), M-sequence generation,
+//! and one DDC controller step.
 use criterion::{criterion_group, criterion_main, Criterion};
-use sysid::{mseq_input, Channel};
+use nalgebra::DMatrix;
+use statespace::testing::{random_system, Lcg};
+use statespace::{DiscreteController, TimeDomain};
+use sysid::{
+    moesp, mseq_input, po_moesp, Channel, DdcController, DdcModel, DdcTuning, MoespOptions,
+};
 
-fn bench_mseq(c: &mut Criterion) {
+fn data() -> (DMatrix<f64>, DMatrix<f64>) {
+    let g = random_system(3, 4, 2, 2, TimeDomain::Discrete { ts: 0.002 });
+    let u = mseq_input(6000, 12, &[Channel::new(0.19), Channel::new(50.0)]).unwrap();
+    let t: Vec<f64> = (0..6000).map(|i| i as f64 * 0.002).collect();
+    let mut y = statespace::lsim(&g, &u, &t, None).unwrap().y;
+    let mut r = Lcg::new(9);
+    y.iter_mut().for_each(|v| *v += 0.01 * r.normal());
+    (u, y)
+}
+
+fn bench_moesp(c: &mut Criterion) {
+    let (u, y) = data();
+    let opts = MoespOptions::new(20, 0.002).estimate_x0(false);
+    let mut grp = c.benchmark_group("subspace 6000x(2,2) k=20");
+    grp.bench_function("moesp", |b| b.iter(|| moesp(&u, &y, &opts).unwrap()));
+    grp.bench_function("po_moesp", |b| b.iter(|| po_moesp(&u, &y, &opts).unwrap()));
+    let opts_x0 = MoespOptions::new(20, 0.002);
+    grp.bench_function("moesp+x0", |b| b.iter(|| moesp(&u, &y, &opts_x0).unwrap()));
+    grp.finish();
+}
+
+fn bench_misc(c: &mut Criterion) {
     c.bench_function("mseq_input 6000x2", |b| {
         b.iter(|| mseq_input(6000, 12, &[Channel::new(1.0), Channel::new(1.0)]).unwrap())
     });
+    let m = DdcModel::from_parameters(0.8, [0.5, 0.3, 0.2], 1.0, 1.0).unwrap();
+    let mut ctl = DdcController::new(&m, DdcTuning::default()).unwrap();
+    let mut u = [0.0];
+    c.bench_function("ddc step", |b| {
+        b.iter(|| ctl.step(&[0.3], &[1.0], &mut u).unwrap())
+    });
 }
 
-criterion_group!(benches, bench_mseq);
+criterion_group!(benches, bench_moesp, bench_misc);
 criterion_main!(benches);

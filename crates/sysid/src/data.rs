@@ -44,3 +44,20 @@ pub fn check_io(u: &DMatrix<f64>, y: &DMatrix<f64>) -> Result<(usize, usize, usi
     ensure_finite("output record y", y)?;
     Ok((u.nrows(), u.ncols(), y.ncols()))
 }
+
+/// Removes the mean of every channel (MATLAB `detrend(x, 0)`); returns the
+/// centred record and the means.
+pub fn detrend(x: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
+    let mut out = x.clone();
+    let mut means = Vec::with_capacity(x.ncols());
+    for j in 0..x.ncols() {
+        let m = if x.nrows() > 0 {
+            x.column(j).mean()
+        } else {
+            0.0
+        };
+        out.column_mut(j).add_scalar_mut(-m);
+        means.push(m);
+    }
+    (out, means)
+}

@@ -17,8 +17,11 @@ pub mod error;
 pub mod excitation;
 pub mod moesp;
 
+pub use data::detrend;
 pub use error::{Error, Result};
 pub use excitation::*;
 pub use moesp::*;
 pub mod ddc;
 pub use ddc::*;
+pub mod validation;
+pub use validation::*;

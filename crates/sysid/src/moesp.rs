@@ -488,7 +488,9 @@ pub fn estimate_x0(model: &StateSpace, u: &DMatrix<f64>, y: &DMatrix<f64>) -> Re
     if n == 0 {
         return Ok(DVector::zeros(0));
     }
-    let forced = zero_state_response(model, u);
+    let ts = model.ts().unwrap_or(1.0);
+    let t: Vec<f64> = (0..nsmp).map(|i| i as f64 * ts).collect();
+    let forced = statespace::lsim(model, u, &t, None)?.y;
     // Free response regressor: rows C A^t (stacked over t and outputs).
     let mut phi = DMatrix::zeros(nsmp * p, n);
     let mut cat = model.c().clone();
@@ -505,19 +507,4 @@ pub fn estimate_x0(model: &StateSpace, u: &DMatrix<f64>, y: &DMatrix<f64>) -> Re
     }
     let x0 = linalg::lstsq(&phi, &rhs)?;
     Ok(x0.column(0).into_owned())
-}
-
-/// Zero-state output of a discrete model (the regression's known part).
-/// (A plain recursion; `statespace::lsim` does the same for users.)
-fn zero_state_response(model: &StateSpace, u: &DMatrix<f64>) -> DMatrix<f64> {
-    let (a, b, c, d) = (model.a(), model.b(), model.c(), model.d());
-    let mut x = DVector::zeros(model.nstates());
-    let mut y = DMatrix::zeros(u.nrows(), model.noutputs());
-    for t in 0..u.nrows() {
-        let ut = u.row(t).transpose();
-        let yt = c * &x + d * &ut;
-        y.row_mut(t).copy_from(&yt.transpose());
-        x = a * &x + b * &ut;
-    }
-    y
 }
