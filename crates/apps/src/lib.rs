@@ -2,9 +2,15 @@
 //! the nonlinear mill, and the figure / metrics / report plumbing they share.
 #![deny(missing_docs)]
 
+pub mod config;
 pub mod metrics;
 pub mod plot;
 pub mod report;
+pub mod studies;
+pub mod study;
+pub mod suite;
+
+pub use suite::run_report;
 
 /// Errors of the `tcm` program.
 #[derive(Debug, thiserror::Error)]
@@ -34,9 +40,35 @@ pub enum AppError {
         /// The conflict.
         detail: String,
     },
+    /// A configuration file is invalid.
+    #[error(transparent)]
+    Config(#[from] config::ConfigError),
+    /// Bad command-line usage or inconsistent options.
+    #[error("{0}")]
+    Usage(String),
+    /// A study's computation failed (the crate's error, as text with context).
+    #[error("{study}: {detail}")]
+    Study {
+        /// Which study.
+        study: &'static str,
+        /// What failed.
+        detail: String,
+    },
     /// A numerical routine failed.
     #[error(transparent)]
     StateSpace(#[from] statespace::Error),
+    /// The mill model failed.
+    #[error(transparent)]
+    Mill(#[from] millmodel::MillError),
+    /// A Riccati-based design failed.
+    #[error(transparent)]
+    Riccati(#[from] riccati::Error),
+    /// An LMI design failed.
+    #[error(transparent)]
+    Lmi(#[from] lmi::Error),
+    /// Identification failed.
+    #[error(transparent)]
+    Sysid(#[from] sysid::Error),
 }
 
 /// Shorthand result type of the program.
