@@ -35,9 +35,11 @@
 extern crate faer_lapack;
 
 pub mod brl;
+pub mod hinfsyn;
 pub mod sdp;
 
-pub use brl::{hinf_norm_lmi, BrlNorm};
+pub use brl::{hinf_norm_lmi, hinf_norm_lmi_with, BrlNorm};
+pub use hinfsyn::{hinfsyn_lmi, hinfsyn_lmi_with, HinfsynLmi, HinfsynOptions};
 pub use sdp::{Expr, FailureKind, Problem, Settings, Solution, Status, Var, VarKind};
 
 /// Errors of the lmi crate.

@@ -44,7 +44,10 @@ fn clarabel_sdp_example_matches_hand_value() {
     let mut b = vec![0.0; 6];
     b.push(1.0);
     let cones = vec![PSDTriangleConeT(3), ZeroConeT(1)];
-    let settings = DefaultSettingsBuilder::default().verbose(false).build().unwrap();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .unwrap();
     let mut solver = DefaultSolver::new(&p, &c, &a, &b, &cones, settings).unwrap();
     solver.solve();
     assert_eq!(solver.solution.status, SolverStatus::Solved);
@@ -109,7 +112,10 @@ fn full_variable_and_block_matrices() {
     let t = p.scalar();
     let blk = Expr::block(&[
         vec![Some(Expr::identity(2, 1.0)), Some(k.expr().t())],
-        vec![Some(k.expr()), Some(t.expr().times_matrix(&DMatrix::identity(2, 2)).unwrap())],
+        vec![
+            Some(k.expr()),
+            Some(t.expr().times_matrix(&DMatrix::identity(2, 2)).unwrap()),
+        ],
     ])
     .unwrap();
     p.positive_semidefinite(&blk).unwrap();
@@ -122,7 +128,11 @@ fn full_variable_and_block_matrices() {
     p.positive_semidefinite(&eq).unwrap();
     p.minimize(&t.expr()).unwrap();
     let sol = p.solve(&Settings::default().with_tolerance(1e-8)).unwrap();
-    assert!((sol.scalar(&t) - 25.0).abs() < 1e-3, "t = {}", sol.scalar(&t));
+    assert!(
+        (sol.scalar(&t) - 25.0).abs() < 1e-3,
+        "t = {}",
+        sol.scalar(&t)
+    );
     assert!((sol.value(&k) - &k0).amax() < 1e-3);
 }
 

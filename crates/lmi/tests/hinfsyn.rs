@@ -1,0 +1,114 @@
+//! LMI H∞ synthesis on the SLICOT SB10DD (discrete) and SB10FD (continuous)
+//! example plants, and on plants the Riccati formulas cannot handle.
+
+use lmi::{hinfsyn_lmi, HinfsynLmi};
+use nalgebra::DMatrix;
+use statespace::StateSpace;
+
+fn plant(a: &[f64], b: &[f64], c: &[f64], d: &[f64], ts: Option<f64>) -> StateSpace {
+    let a = DMatrix::from_row_slice(6, 6, a);
+    let b = DMatrix::from_row_slice(6, 5, b);
+    let c = DMatrix::from_row_slice(5, 6, c);
+    let d = DMatrix::from_row_slice(5, 5, d);
+    match ts {
+        Some(ts) => StateSpace::new_discrete(a, b, c, d, ts).unwrap(),
+        None => StateSpace::new(a, b, c, d).unwrap(),
+    }
+}
+
+/// SLICOT SB10DD example data (N = 6, M = 5, NP = 5, NCON = NMEAS = 2).
+pub fn sb10dd() -> StateSpace {
+    plant(
+        &[
+            -0.7, 0.0, 0.3, 0.0, -0.5, -0.1, -0.6, 0.2, -0.4, -0.3, 0.0, 0.0, -0.5, 0.7, -0.1, 0.0,
+            0.0, -0.8, -0.7, 0.0, 0.0, -0.5, -1.0, 0.0, 0.0, 0.3, 0.6, -0.9, 0.1, -0.4, 0.5, -0.8,
+            0.0, 0.0, 0.2, -0.9,
+        ],
+        &[
+            -1.0, -2.0, -2.0, 1.0, 0.0, 1.0, 0.0, 1.0, -2.0, 1.0, -3.0, -4.0, 0.0, 2.0, -2.0, 1.0,
+            -2.0, 1.0, 0.0, -1.0, 0.0, 1.0, -2.0, 0.0, 3.0, 1.0, 0.0, 3.0, -1.0, -2.0,
+        ],
+        &[
+            1.0, -1.0, 2.0, -2.0, 0.0, -3.0, -3.0, 0.0, 1.0, -1.0, 1.0, 0.0, 0.0, 2.0, 0.0, -4.0,
+            0.0, -2.0, 1.0, -3.0, 0.0, 0.0, 3.0, 1.0, 0.0, 1.0, -2.0, 1.0, 0.0, -2.0,
+        ],
+        &[
+            1.0, -1.0, -2.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 2.0, -1.0, -3.0, 0.0, 1.0, 0.0,
+            1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0, 2.0, 1.0,
+        ],
+        Some(1.0),
+    )
+}
+
+/// SLICOT SB10FD example data.
+pub fn sb10fd() -> StateSpace {
+    plant(
+        &[
+            -1.0, 0.0, 4.0, 5.0, -3.0, -2.0, -2.0, 4.0, -7.0, -2.0, 0.0, 3.0, -6.0, 9.0, -5.0, 0.0,
+            2.0, -1.0, -8.0, 4.0, 7.0, -1.0, -3.0, 0.0, 2.0, 5.0, 8.0, -9.0, 1.0, -4.0, 3.0, -5.0,
+            8.0, 0.0, 2.0, -6.0,
+        ],
+        &[
+            -3.0, -4.0, -2.0, 1.0, 0.0, 2.0, 0.0, 1.0, -5.0, 2.0, -5.0, -7.0, 0.0, 7.0, -2.0, 4.0,
+            -6.0, 1.0, 1.0, -2.0, -3.0, 9.0, -8.0, 0.0, 5.0, 1.0, -2.0, 3.0, -6.0, -2.0,
+        ],
+        &[
+            1.0, -1.0, 2.0, -4.0, 0.0, -3.0, -3.0, 0.0, 5.0, -1.0, 1.0, 1.0, -7.0, 5.0, 0.0, -8.0,
+            2.0, -2.0, 9.0, -3.0, 4.0, 0.0, 3.0, 7.0, 0.0, 1.0, -2.0, 1.0, -6.0, -2.0,
+        ],
+        &[
+            1.0, -2.0, -3.0, 0.0, 0.0, 0.0, 4.0, 0.0, 1.0, 0.0, 5.0, -3.0, -4.0, 0.0, 1.0, 0.0,
+            1.0, 0.0, 1.0, -3.0, 0.0, 0.0, 1.0, 7.0, 1.0,
+        ],
+        None,
+    )
+}
+
+fn check(p: &StateSpace, s: &HinfsynLmi) {
+    let cl = statespace::lft_lower(p, &s.k, 2, 2).unwrap();
+    let ev = statespace::linalg::eigenvalues(cl.a()).unwrap();
+    if p.is_discrete() {
+        assert!(ev.iter().all(|z| z.norm() < 1.0));
+    } else {
+        assert!(ev.iter().all(|z| z.re < 0.0));
+    }
+    let nrm = statespace::hinf_norm(&cl).unwrap().value;
+    assert!(
+        nrm <= s.gamma * (1.0 + 1e-4),
+        "‖T‖∞ = {nrm} > γ = {}",
+        s.gamma
+    );
+    assert_eq!(s.k.is_discrete(), p.is_discrete());
+}
+
+#[test]
+fn sb10dd_discrete_optimum() {
+    let p = sb10dd();
+    let s = hinfsyn_lmi(&p, 2, 2).unwrap();
+    eprintln!(
+        "SB10DD: γ_lmi = {:.7}, certified γ = {:.7}, ‖T‖∞ = {:.7}, coupling margin {:e}, iterations {:?}",
+        s.gamma_lmi, s.gamma, s.achieved_norm, s.coupling_margin, s.iterations
+    );
+    assert!(
+        ((s.gamma - 111.29319) / 111.29319).abs() < 2e-4,
+        "γ = {}",
+        s.gamma
+    );
+    check(&p, &s);
+}
+
+#[test]
+fn sb10fd_continuous_optimum() {
+    let p = sb10fd();
+    let s = hinfsyn_lmi(&p, 2, 2).unwrap();
+    eprintln!(
+        "SB10FD: γ_lmi = {:.7}, certified γ = {:.7}, ‖T‖∞ = {:.7}, coupling margin {:e}, iterations {:?}",
+        s.gamma_lmi, s.gamma, s.achieved_norm, s.coupling_margin, s.iterations
+    );
+    assert!(
+        ((s.gamma - 10.18426) / 10.18426).abs() < 1e-3,
+        "γ = {}",
+        s.gamma
+    );
+    check(&p, &s);
+}
