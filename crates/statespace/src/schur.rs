@@ -550,13 +550,13 @@ fn francis(h: &mut [f64], z: &mut [f64], n: usize) -> core::result::Result<usize
 
             // Shifts.
             let (mut h11, mut h12, mut h21, mut h22);
-            if kdefl % (2 * KEXSH) == 0 {
+            if kdefl.is_multiple_of(2 * KEXSH) {
                 let s = h[ix(n, iu, iu - 1)].abs() + h[ix(n, iu - 1, iu - 2)].abs();
                 h11 = DAT1 * s + h[ix(n, iu, iu)];
                 h12 = DAT2 * s;
                 h21 = s;
                 h22 = h11;
-            } else if kdefl % KEXSH == 0 {
+            } else if kdefl.is_multiple_of(KEXSH) {
                 let s = h[ix(n, l + 1, l)].abs() + h[ix(n, l + 2, l + 1)].abs();
                 h11 = DAT1 * s + h[ix(n, l, l)];
                 h12 = DAT2 * s;
