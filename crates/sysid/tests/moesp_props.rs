@@ -35,6 +35,16 @@ fn tf_error(g: &StateSpace, gh: &StateSpace) -> f64 {
         / scale
 }
 
+/// Noise-free identification recovers the *minimal* order: keep systems
+/// whose Hankel singular values show every state (σ_min/σ_max ≥ 1e-6;
+/// shrinking otherwise drives B or C to zero).
+fn well_posed(g: &StateSpace) -> bool {
+    match statespace::hsvd(g) {
+        Ok(h) if !h.is_empty() => h[h.len() - 1] >= 1e-6 * h[0],
+        _ => false,
+    }
+}
+
 fn input(m: usize, n: usize) -> DMatrix<f64> {
     let ch: Vec<Channel> = (0..m).map(|i| Channel::new(1.0 + 0.5 * i as f64)).collect();
     mseq_input(n, 10, &ch).unwrap()
@@ -47,6 +57,7 @@ proptest! {
     fn moesp_recovers_order_and_transfer_function(
         g in stable_system(Dims::new((1, 8), (1, 3), (1, 3)), TimeDomain::Discrete { ts: 0.5 })
     ) {
+        prop_assume!(well_posed(&g));
         let u = input(g.ninputs(), 1500);
         let y = simulate(&g, &u);
         let r = moesp(&u, &y, &MoespOptions::new(12, 0.5)).unwrap();
@@ -61,6 +72,7 @@ proptest! {
     fn po_moesp_recovers_order_and_transfer_function(
         g in stable_system(Dims::new((1, 6), (1, 2), (1, 2)), TimeDomain::Discrete { ts: 0.5 })
     ) {
+        prop_assume!(well_posed(&g));
         let u = input(g.ninputs(), 1500);
         let y = simulate(&g, &u);
         let r = po_moesp(&u, &y, &MoespOptions::new(8, 0.5)).unwrap();
