@@ -63,19 +63,13 @@ use faer::{Accum, MatMut, Par};
 use nalgebra::DMatrix;
 
 /// Settings of [`expm_with`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[non_exhaustive]
 pub struct ExpmSettings {
     /// Balance A by a diagonal similarity (powers of two) before the
     /// exponential. Helps for badly scaled A; off by default (as in MATLAB
     /// and SciPy).
     pub balance: bool,
-}
-
-impl Default for ExpmSettings {
-    fn default() -> Self {
-        Self { balance: false }
-    }
 }
 
 impl ExpmSettings {

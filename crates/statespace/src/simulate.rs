@@ -184,19 +184,51 @@ pub fn lsim(
 }
 
 /// `x_{k+1} += Φ x_k` for k = 0..N−2 on a column-major n×N buffer; Φ is
-/// column-major n×n. Allocation-free.
+/// column-major n×n. Allocation-free. On x86-64 with AVX2+FMA (detected at
+/// run time) the same loop is compiled for those instructions.
 fn propagate(phi: &[f64], n: usize, xs: &mut [f64], nt: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU features this function is compiled for were
+            // detected at run time just above.
+            unsafe { propagate_avx2_fma(phi, n, xs, nt) };
+            return;
+        }
+    }
+    propagate_generic::<false>(phi, n, xs, nt);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn propagate_avx2_fma(phi: &[f64], n: usize, xs: &mut [f64], nt: usize) {
+    propagate_generic::<true>(phi, n, xs, nt);
+}
+
+#[inline(always)]
+fn propagate_generic<const FMA: bool>(phi: &[f64], n: usize, xs: &mut [f64], nt: usize) {
     for k in 0..nt - 1 {
         let (head, tail) = xs.split_at_mut((k + 1) * n);
         let xk = &head[k * n..];
         let xn = &mut tail[..n];
-        matvec_acc(phi, n, xk, xn);
+        matvec_acc::<FMA>(phi, n, xk, xn);
+    }
+}
+
+/// `a·x + y`, fused when the FMA instruction is available.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, x: f64, y: f64) -> f64 {
+    if FMA {
+        a.mul_add(x, y)
+    } else {
+        a * x + y
     }
 }
 
 /// `y += A x` with A column-major n×n, four columns per pass.
-#[inline]
-fn matvec_acc(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
+#[inline(always)]
+fn matvec_acc<const FMA: bool>(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
     let y = &mut y[..n];
     let mut j = 0;
     while j + 4 <= n {
@@ -206,7 +238,10 @@ fn matvec_acc(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
         let c2 = &a[(j + 2) * n..(j + 3) * n];
         let c3 = &a[(j + 3) * n..(j + 4) * n];
         for ((((yi, a0), a1), a2), a3) in y.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
-            *yi += a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3;
+            let mut s = madd::<FMA>(*a0, x0, *yi);
+            s = madd::<FMA>(*a1, x1, s);
+            s = madd::<FMA>(*a2, x2, s);
+            *yi = madd::<FMA>(*a3, x3, s);
         }
         j += 4;
     }
@@ -214,7 +249,7 @@ fn matvec_acc(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
         let xj = x[j];
         let c = &a[j * n..(j + 1) * n];
         for (yi, aij) in y.iter_mut().zip(c) {
-            *yi += aij * xj;
+            *yi = madd::<FMA>(*aij, xj, *yi);
         }
         j += 1;
     }
@@ -273,7 +308,7 @@ mod tests {
             let a = DMatrix::from_fn(n, n, |i, j| (i * 7 + j * 3) as f64 - 4.0);
             let x = DVector::from_fn(n, |i, _| i as f64 * 0.5 - 1.0);
             let mut y = vec![1.0; n];
-            matvec_acc(a.as_slice(), n, x.as_slice(), &mut y);
+            matvec_acc::<false>(a.as_slice(), n, x.as_slice(), &mut y);
             let want = &a * &x + DVector::from_element(n, 1.0);
             for i in 0..n {
                 assert!((y[i] - want[i]).abs() < 1e-12);
