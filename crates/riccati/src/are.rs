@@ -108,7 +108,8 @@ pub struct AreOptions {
     pub tol: f64,
     /// Maximum number of doubling steps (default 80).
     pub max_iter: usize,
-    /// Maximum number of Newton refinement steps (default 2).
+    /// Maximum number of Newton refinement steps (default 3; stops as soon
+    /// as a step does not reduce the residual).
     pub newton_steps: usize,
     /// Newton refinement is attempted when the relative residual exceeds
     /// this (default 1e-13).
@@ -131,7 +132,7 @@ impl Default for AreOptions {
             method: AreMethod::Auto,
             tol: 1e-14,
             max_iter: 80,
-            newton_steps: 2,
+            newton_steps: 3,
             refine_above: 1e-13,
             residual_limit: 1e-6,
             symmetry_tol: 1e-10,
@@ -476,26 +477,28 @@ fn solve_doubling(p: &Problem, opts: &AreOptions) -> Result<DoublingOut> {
     let out = match p.kind {
         Kind::Discrete => sda_kernel(at, gs, qs, opts.tol, opts.max_iter)?,
         Kind::Continuous => {
-            // Cayley parameter: balance the Hamiltonian spectrum around γ.
+            // Cayley parameter: balance the Hamiltonian spectrum around γ;
+            // among a few candidates take the one whose transform is best
+            // conditioned (min of the rconds of A − γI and W).
             let hn = (at.norm().powi(2) + gs.norm() * qs.norm()).sqrt();
-            let mut gamma = (hn / (n.max(1) as f64).sqrt()).max(f64::MIN_POSITIVE.sqrt());
+            let g0 = (hn / (n.max(1) as f64).sqrt()).max(f64::MIN_POSITIVE.sqrt());
+            let mut best: Option<(f64, (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>))> = None;
             let mut last_err = None;
-            let mut result = None;
-            for _attempt in 0..4 {
-                match cayley(&at, &gs, &qs, gamma) {
-                    Ok((ad, gd, qd)) => match sda_kernel(ad, gd, qd, opts.tol, opts.max_iter) {
-                        Ok(o) => {
-                            result = Some(o);
+            for f in [1.0, 0.25, 4.0, 0.05, 20.0] {
+                match cayley(&at, &gs, &qs, g0 * f) {
+                    Ok((rc, t)) => {
+                        if best.as_ref().is_none_or(|(b, _)| rc > *b) {
+                            best = Some((rc, t));
+                        }
+                        if rc > 1e-3 {
                             break;
                         }
-                        Err(e) => last_err = Some(e),
-                    },
+                    }
                     Err(e) => last_err = Some(e),
                 }
-                gamma *= 3.7;
             }
-            match result {
-                Some(o) => o,
+            match best {
+                Some((_, (ad, gd, qd))) => sda_kernel(ad, gd, qd, opts.tol, opts.max_iter)?,
                 None => {
                     return Err(last_err.unwrap_or(Error::NoConvergence {
                         method: "doubling (SDA)",
@@ -520,7 +523,7 @@ fn cayley(
     g: &DMatrix<f64>,
     q: &DMatrix<f64>,
     gamma: f64,
-) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+) -> Result<(f64, (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>))> {
     let n = a.nrows();
     let mut ag = a.clone();
     for i in 0..n {
@@ -559,7 +562,7 @@ fn cayley(
     // Q_d = 2γ W⁻ᵀ Q A_γ⁻¹ = 2γ (A_γ⁻ᵀ Q W⁻¹)ᵀ ; A_γ⁻ᵀ Q = y
     let mut qd = mul(&y, &winv).transpose() * (2.0 * gamma);
     symmetrize_in_place(&mut qd);
-    Ok((ad, gd, qd))
+    Ok((rc.min(rcw), (ad, gd, qd)))
 }
 
 /// Newton refinement: one Kleinman (CARE) or Hewer (DARE) step from X.

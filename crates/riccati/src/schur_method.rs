@@ -53,11 +53,10 @@ pub(crate) fn solve_schur(p: &Problem, opts: &AreOptions) -> Result<AreSolution>
                 ll[(i, i)] = 1.0;
             }
             let (c, rc) = lu_solve(&(&mm + &ll), &(&mm - &ll));
-            if !(rc > f64::EPSILON * (2 * n) as f64) {
-                return Err(Error::Singular {
-                    what: "M + L (−1 is an eigenvalue of the symplectic pencil)",
-                    rcond: rc,
-                });
+            if !(rc > 1e3 * f64::EPSILON * (2 * n) as f64) {
+                // −1 is (nearly) a pencil eigenvalue: use the QZ of M − λL
+                // itself (SB02OD style), selecting |λ| < 1.
+                return solve_qz(p, &mm, &ll, alpha, opts);
             }
             c
         }
@@ -90,6 +89,52 @@ pub(crate) fn solve_schur(p: &Problem, opts: &AreOptions) -> Result<AreSolution>
     if !(rc > f64::EPSILON * n as f64) {
         return Err(Error::Singular {
             what: "U₁₁ of the stable invariant subspace",
+            rcond: rc,
+        });
+    }
+    let mut x = xt.transpose() * alpha;
+    symmetrize_in_place(&mut x);
+    finish(p, x, AreMethod::Schur, 0, rc, opts)
+}
+
+/// DARE by the ordered generalised Schur form of the (cross-term-free)
+/// symplectic pencil M − λL (`statespace::qz` + `ordqz_by`).
+fn solve_qz(
+    p: &Problem,
+    mm: &DMatrix<f64>,
+    ll: &DMatrix<f64>,
+    alpha: f64,
+    opts: &AreOptions,
+) -> Result<AreSolution> {
+    let n = p.a.nrows();
+    let f = statespace::qz(mm, ll)?;
+    let on = f
+        .alpha
+        .iter()
+        .zip(f.beta.iter())
+        .filter(|(a, b)| (a.norm() - b.abs()).abs() <= opts.boundary_tol * a.norm().max(b.abs()))
+        .count();
+    if on > 0 {
+        return Err(Error::EigenvaluesOnBoundary {
+            count: on,
+            closest: 0.0,
+            tolerance: opts.boundary_tol,
+        });
+    }
+    let (o, k) = statespace::ordqz_by(&f, |a, b| a.norm() < b.abs())?;
+    if k != n {
+        return Err(Error::EigenvaluesOnBoundary {
+            count: (k as isize - n as isize).unsigned_abs(),
+            closest: 0.0,
+            tolerance: opts.boundary_tol,
+        });
+    }
+    let z11 = o.z.view((0, 0), (n, n)).into_owned();
+    let z21 = o.z.view((n, 0), (n, n)).into_owned();
+    let (xt, rc) = lu_solve(&z11.transpose(), &z21.transpose());
+    if !(rc > f64::EPSILON * n as f64) {
+        return Err(Error::Singular {
+            what: "Z₁₁ of the stable deflating subspace",
             rcond: rc,
         });
     }

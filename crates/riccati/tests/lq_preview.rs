@@ -204,3 +204,35 @@ fn preview_partial_norms_and_controller() {
     )
     .expect_err("N_l = 0 with Γ_f ≠ 0 must be refused");
 }
+
+#[test]
+fn kalman_on_a_model_and_lqr_sys() {
+    // Discrete model with inputs [u, w]; process noise on w.
+    let a = dmatrix![0.9, 0.2; -0.1, 0.7];
+    let b = dmatrix![0.0, 1.0; 1.0, 0.5];
+    let c = dmatrix![1.0, 0.0];
+    let d = dmatrix![0.0, 0.0];
+    let sys =
+        statespace::StateSpace::new_discrete(a.clone(), b.clone(), c.clone(), d, 0.1).unwrap();
+    let k = riccati::kalman(&sys, 1, &dmatrix![0.3], &dmatrix![0.1], None).unwrap();
+    let g = b.columns(1, 1).into_owned();
+    let l = dlqe(&a, &g, &c, &dmatrix![0.3], &dmatrix![0.1], None).unwrap();
+    assert!((k.k - l.k).norm() < 1e-14);
+    let lq = riccati::lqr_sys(
+        &sys,
+        &DMatrix::identity(2, 2),
+        &DMatrix::identity(2, 2),
+        None,
+    )
+    .unwrap();
+    let dl = dlqr(
+        &a,
+        &b,
+        &DMatrix::identity(2, 2),
+        &DMatrix::identity(2, 2),
+        None,
+    )
+    .unwrap();
+    assert!((lq.k - dl.k).norm() < 1e-14);
+    assert!(riccati::kalman(&sys, 3, &dmatrix![0.3], &dmatrix![0.1], None).is_err());
+}
