@@ -1934,11 +1934,12 @@ mod tests {
         }
     }
 
-    /// Timing split (run with `--release --ignored --nocapture`).
+    /// A larger random matrix: the full pipeline (Hessenberg + Francis)
+    /// converges with a sweep count typical of double-shift QR (≈ 2–4 per
+    /// eigenvalue) and reproduces A.
     #[test]
-    #[ignore]
-    fn timing_split() {
-        let n = 200;
+    fn francis_n150_sweeps_and_reconstruction() {
+        let n = 150;
         let mut seed = 1u64;
         let mut rnd = || {
             seed = seed
@@ -1947,15 +1948,19 @@ mod tests {
             ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         };
         let a = DMatrix::from_fn(n, n, |_, _| rnd());
-        for _ in 0..3 {
-            let mut h: Vec<f64> = a.as_slice().to_vec();
-            let mut z = DMatrix::<f64>::identity(n, n);
-            let t0 = std::time::Instant::now();
-            hessenberg(&mut h, z.as_mut_slice(), n);
-            let t1 = std::time::Instant::now();
-            let its = francis(&mut h, z.as_mut_slice(), n).unwrap();
-            let t2 = std::time::Instant::now();
-            eprintln!("hess {:?} francis {:?} sweeps {its}", t1 - t0, t2 - t1);
-        }
+        let mut h: Vec<f64> = a.as_slice().to_vec();
+        let mut z = DMatrix::<f64>::identity(n, n);
+        hessenberg(&mut h, z.as_mut_slice(), n);
+        let its = francis(&mut h, z.as_mut_slice(), n).unwrap();
+        assert!(its <= 4 * n, "{its} sweeps");
+        let t = DMatrix::from_vec(n, n, h);
+        check_schur(
+            &a,
+            &Schur {
+                t: t.clone(),
+                z: z.clone(),
+            },
+            1e-12,
+        );
     }
 }
