@@ -431,6 +431,16 @@ proptest! {
     }
 
     #[test]
+    fn d2c_inverts_c2d_zoh_singular_repeated_near_boundary(
+        g in prop_oneof![
+            nasty_system(small(), TimeDomain::Continuous, Nasty::SingularA),
+            nasty_system(small(), TimeDomain::Continuous, Nasty::Repeated),
+            nasty_system(small(), TimeDomain::Continuous, Nasty::NearBoundary),
+        ]) {
+        roundtrip_zoh(&g)?;
+    }
+
+    #[test]
     fn d2c_inverts_c2d_zoh_unstable(g in any_system(small(), TimeDomain::Continuous)) {
         roundtrip_zoh(&g)?;
     }
