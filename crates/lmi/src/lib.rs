@@ -37,10 +37,12 @@ extern crate faer_lapack;
 pub mod brl;
 pub mod hinfsyn;
 pub mod sdp;
+pub mod servo;
 
 pub use brl::{hinf_norm_lmi, hinf_norm_lmi_with, BrlNorm};
 pub use hinfsyn::{hinfsyn_lmi, hinfsyn_lmi_with, HinfsynLmi, HinfsynOptions};
 pub use sdp::{Expr, FailureKind, Problem, Settings, Solution, Status, Var, VarKind};
+pub use servo::{hinf_servo, servo_plant, ServoController, ServoDesign, ServoOptions};
 
 /// Errors of the lmi crate.
 #[derive(Debug, thiserror::Error)]
