@@ -80,6 +80,17 @@ pub enum MillError {
         /// Unloaded roll gap, mm.
         gap: f64,
     },
+    /// The Bland–Ford neutral point falls outside the roll bite (the strip
+    /// would skid: tensions too unbalanced for the friction available).
+    #[error("stand {stand}: neutral angle {neutral_angle:.5} rad outside the bite (0, {bite_angle:.5}) rad: the strip skids")]
+    NeutralPointOutsideBite {
+        /// Stand index (0-based).
+        stand: usize,
+        /// Neutral angle φ_n, rad.
+        neutral_angle: f64,
+        /// Bite angle α, rad.
+        bite_angle: f64,
+    },
     /// Newton–Raphson for the exit thickness / deformed radius did not converge.
     #[error("stand {stand}: Newton–Raphson for exit thickness did not converge in {iterations} iterations (last step {last_step:e} mm)")]
     NoConvergence {

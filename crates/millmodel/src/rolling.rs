@@ -26,9 +26,10 @@
 //!
 //! # Numerical aspects
 //! All evaluations are a handful of `ln`, `powf`, `sqrt`; no allocation.
-//! The Newton iteration stops when the correction of h is below
-//! [`NewtonSettings::tol`] (1e-11 mm by default, so that steady-state mass flow
-//! holds to ~1e-11 relative).
+//! The Newton iteration stops when the error estimated from quadratic
+//! convergence after the last correction (dxh²/(2Δh)) is below
+//! [`NewtonSettings::tol`] (1e-11 mm by default, so that steady-state mass
+//! flow holds to ~1e-11 relative); warm-started, that is one evaluation.
 //!
 //! # Errors
 //! [`MillError::CannotReduce`] when h reaches H, [`MillError::TensionExceedsYield`]
@@ -52,7 +53,7 @@ const PLANE_STRAIN: f64 = 1.155;
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub struct NewtonSettings {
-    /// Stop when the correction of h is below this, mm.
+    /// Stop when the estimated error of h is below this, mm.
     pub tol: f64,
     /// Iteration limit.
     pub max_iter: usize,
@@ -152,6 +153,15 @@ struct Eval {
     x: f64,
 }
 
+/// Terms that depend on the entry thickness only (computed once per solve).
+#[derive(Debug, Clone, Copy)]
+struct EntryTerms {
+    e1: f64,
+    p1: f64,
+    kb: f64,
+    a: f64,
+}
+
 /// Roll-gap model of one stand (constants precomputed from [`MillParams`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RollGap {
@@ -203,9 +213,22 @@ impl RollGap {
         self.max_force
     }
 
+    #[inline]
+    fn entry_terms(&self, c: &BiteConditions) -> EntryTerms {
+        let a = self.a * c.resistance_scale;
+        let e1 = self.eps0 + STRAIN_FACTOR * (self.hot_band / c.entry).ln();
+        let p1 = e1.powf(self.n);
+        EntryTerms {
+            e1,
+            p1,
+            kb: PLANE_STRAIN * a * p1,
+            a,
+        }
+    }
+
     /// Evaluates force and partials at (h, R').
     #[inline]
-    fn eval(&self, c: &BiteConditions, h: f64, rd: f64) -> Result<Eval> {
+    fn eval(&self, c: &BiteConditions, h: f64, rd: f64, et: &EntryTerms) -> Result<Eval> {
         let hh = c.entry;
         let dh = hh - h;
         if !(dh > 0.0) || !(h > 0.0) {
@@ -216,15 +239,12 @@ impl RollGap {
                 gap: f64::NAN,
             });
         }
-        let a = self.a * c.resistance_scale;
         let mu = self.friction * c.friction_scale;
         let n1 = self.n + 1.0;
         // strains and yield stresses
-        let e1 = self.eps0 + STRAIN_FACTOR * (self.hot_band / hh).ln();
+        let (a, e1, p1, kb) = (et.a, et.e1, et.p1, et.kb);
         let e2 = self.eps0 + STRAIN_FACTOR * (self.hot_band / h).ln();
-        let p1 = e1.powf(self.n); // (ε0+ε1)^n
-        let p2 = e2.powf(self.n);
-        let kb = PLANE_STRAIN * a * p1;
+        let p2 = e2.powf(self.n); // (ε0+ε2)^n
         let kf = PLANE_STRAIN * a * p2;
         let de = e2 - e1;
         let (kbar, dkbar_de2) = if de > 1e-9 {
@@ -304,6 +324,16 @@ impl RollGap {
         let sq = (h / rd).sqrt();
         let theta = 0.5 * r.sqrt().asin() + sq / (4.0 * mu) * (ub * (1.0 - r) / uf).ln();
         let t = theta.tan();
+        // the neutral point must lie inside the bite: 0 < φ_n < α
+        let phi_n = sq * t;
+        let alpha = (1.0 - (c.entry - h) / (2.0 * rd)).acos();
+        if !(phi_n > 0.0 && phi_n < alpha) {
+            return Err(MillError::NeutralPointOutsideBite {
+                stand: self.stand,
+                neutral_angle: phi_n,
+                bite_angle: alpha,
+            });
+        }
         Ok(t * t)
     }
 
@@ -344,9 +374,10 @@ impl RollGap {
         let dh = c.entry - h;
         let mut rd = radius_guess.unwrap_or(self.radius * 1.2);
         let rc = self.radius * self.hitchcock / self.width;
+        let et = self.entry_terms(c);
         let mut last = f64::INFINITY;
         for it in 1..=settings.max_iter {
-            let ev = self.eval(c, h, rd)?;
+            let ev = self.eval(c, h, rd, &et)?;
             let g = rd - self.radius - rc * ev.p / dh;
             let dg = 1.0 - rc * ev.pr / dh;
             let step = g / dg;
@@ -356,7 +387,7 @@ impl RollGap {
             }
             last = step;
             if step.abs() < settings.tol * 1e2 {
-                let ev = self.eval(c, h, rd)?;
+                // the correction is below tolerance: the last evaluation stands
                 return self.finish(c, h, rd, &ev, it);
             }
         }
@@ -390,9 +421,10 @@ impl RollGap {
         };
         let rc = self.radius * self.hitchcock / self.width;
         let kinv = 1.0 / self.modulus_n;
+        let et = self.entry_terms(c);
         let mut last = f64::INFINITY;
         for it in 1..=settings.max_iter {
-            let ev = match self.eval(c, h, rd) {
+            let ev = match self.eval(c, h, rd, &et) {
                 Ok(ev) => ev,
                 Err(MillError::CannotReduce { .. }) => {
                     return Err(MillError::CannotReduce {
@@ -425,17 +457,30 @@ impl RollGap {
             if !(h.is_finite() && rd.is_finite() && rd > 0.0 && h > 0.0) {
                 break;
             }
-            if dxh.abs() < settings.tol {
-                if ev.p * 1e-3 > self.max_force {
+            // Newton converges quadratically with constant ≈ 1/(2Δh) (the
+            // force has a √Δh singularity at h = H): the error left after
+            // this correction is about dxh²/(2Δh). Accept when that is below
+            // tol; the force then follows from the gaugemeter equation at the
+            // new h (consistent to O(dxh²)).
+            if dxh * dxh < settings.tol * 2.0 * (hh - h) || dxh.abs() < settings.tol {
+                let force_n = (h - loaded_gap) * self.modulus_n;
+                if force_n * 1e-3 > self.max_force {
                     return Err(MillError::ForceLimit {
                         stand: self.stand,
                         entry: hh,
                         exit: h,
-                        force_kn: ev.p * 1e-3,
+                        force_kn: force_n * 1e-3,
                         limit_kn: self.max_force,
                     });
                 }
-                let ev = self.eval(c, h, rd)?;
+                // exit yield stress at the accepted h (the slip is sensitive to it)
+                let e2 = self.eps0 + STRAIN_FACTOR * (self.hot_band / h).ln();
+                let kf = PLANE_STRAIN * et.a * e2.powf(self.n);
+                let ev = Eval {
+                    p: force_n,
+                    kf,
+                    ..ev
+                };
                 return self.finish(c, h, rd, &ev, it);
             }
         }
