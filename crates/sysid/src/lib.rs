@@ -25,3 +25,10 @@ pub mod ddc;
 pub use ddc::*;
 pub mod validation;
 pub use validation::*;
+pub mod uncertainty;
+pub use uncertainty::*;
+pub mod io;
+pub use io::{
+    load_model, model_from_json, model_to_json, read_csv, read_csv_str, save_model, write_csv,
+    write_csv_string, Table,
+};
