@@ -774,7 +774,7 @@ proptest! {
         let wc = gram(&b.sys, GramKind::Controllability).unwrap();
         let wo = gram(&b.sys, GramKind::Observability).unwrap();
         let dg = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(k, b.hsv.iter().copied().take(k)));
-        let tol = 1e-7 * s1 * cond(&b.t.rows(0, k).into_owned()).max(1.0).min(1e6);
+        let tol = 1e-7 * s1 * cond(&b.t.rows(0, k).into_owned()).clamp(1.0, 1e6);
         prop_assert!((&wc - &dg).norm() <= tol, "Wc {wc} vs {dg}");
         prop_assert!((&wo - &dg).norm() <= tol, "Wo {wo} vs {dg}");
         prop_assert!(b.hsv.windows(2).all(|w| w[0] >= w[1]));

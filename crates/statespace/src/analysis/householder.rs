@@ -6,7 +6,7 @@
 //! O(k·N·M) instead of the O(N²·M) of a dense orthogonal factor, which keeps
 //! the staircase algorithms O(n³) even when every step deflates one state.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector, DVectorView, RowDVector};
 
 /// `Q = H₁ ⋯ H_k`, each `H_j` acting on coordinates `off + j ..`.
 pub(crate) struct Reflectors {
@@ -61,45 +61,39 @@ impl Reflectors {
 
     /// `M ← Qᵀ M` on the given columns of `M`.
     pub(crate) fn apply_left_t(&self, m: &mut DMatrix<f64>, cols: std::ops::Range<usize>) {
+        let nc = cols.len();
+        if nc == 0 {
+            return;
+        }
         for (j, (v, tau)) in self.vs.iter().enumerate() {
             if *tau == 0.0 {
                 continue;
             }
             let r0 = self.off + j;
-            for c in cols.clone() {
-                let col = &mut m.column_mut(c);
-                let s: f64 = v.iter().enumerate().map(|(i, vi)| vi * col[r0 + i]).sum();
-                let s = s * tau;
-                for (i, vi) in v.iter().enumerate() {
-                    col[r0 + i] -= s * vi;
-                }
-            }
+            let v = DVectorView::from_slice(v, v.len());
+            let mut blk = m.view_mut((r0, cols.start), (v.len(), nc));
+            // s = vᵀ M, M -= τ v s
+            let s: RowDVector<f64> = v.transpose() * &blk;
+            blk.ger(-*tau, &v, &s.transpose(), 1.0);
         }
     }
 
     /// `M ← M Q` (all rows of `M`).
     pub(crate) fn apply_right(&self, m: &mut DMatrix<f64>) {
         let nr = m.nrows();
-        let mut w = vec![0.0; nr];
+        if nr == 0 {
+            return;
+        }
         for (j, (v, tau)) in self.vs.iter().enumerate() {
             if *tau == 0.0 {
                 continue;
             }
             let c0 = self.off + j;
-            w.iter_mut().for_each(|t| *t = 0.0);
-            for (i, vi) in v.iter().enumerate() {
-                let col = m.column(c0 + i);
-                for (wr, x) in w.iter_mut().zip(col.iter()) {
-                    *wr += vi * x;
-                }
-            }
-            for (i, vi) in v.iter().enumerate() {
-                let f = tau * vi;
-                let mut col = m.column_mut(c0 + i);
-                for (x, wr) in col.iter_mut().zip(w.iter()) {
-                    *x -= f * wr;
-                }
-            }
+            let v = DVectorView::from_slice(v, v.len());
+            let mut blk = m.view_mut((0, c0), (nr, v.len()));
+            // w = M v, M -= τ w vᵀ
+            let w: DVector<f64> = &blk * v;
+            blk.ger(-*tau, &w, &v, 1.0);
         }
     }
 }
