@@ -6,6 +6,12 @@
 //! - [`lqr`], [`dlqr`], [`lqi_plant`]/[`lqi`], [`lqe`], [`dlqe`], [`kalman`] ([`lq`]).
 //! - Digital optimal preview control (seed 000): [`preview_gains`],
 //!   [`PreviewDesign`], [`PreviewController`] ([`preview`]).
+//! - Riccati H∞ synthesis [`hinfsyn`] / [`hinfsyn_gamma`] (continuous;
+//!   discrete plants through a norm-preserving bilinear map, returning a
+//!   discrete controller), with a self-check of every controller ([`hinf`]).
+//! - Pseudo-stabilising CARE solutions for jω-axis weight modes
+//!   [`care_pseudo`] and the seed-001 assumption checks with the
+//!   pseudo-stabilising X∞ [`nonstandard_x`] ([`pseudo`], [`nonstandard`]).
 //!
 //! Every fallible function returns [`Result`] with an [`Error`] that names
 //! the condition that failed, with its numbers. Matrices are
