@@ -299,6 +299,25 @@ fn unstable_and_static_and_bad_settings() {
     assert!(h.value <= exact * (1.0 + 1e-12) && h.value >= exact / (1.0 + 2e-3));
 }
 
+/// s/(s + 1) = 1 − 1/(s + 1): the supremum 1 is approached only as ω → ∞.
+#[test]
+fn peak_at_infinity_is_the_feedthrough() {
+    let g = StateSpace::new(dmatrix![-1.0], dmatrix![1.0], dmatrix![-1.0], dmatrix![1.0]).unwrap();
+    let h = hinf_norm(&g).unwrap();
+    assert!((h.value - 1.0).abs() < 1e-10, "{}", h.value);
+    assert!(h.peak_frequency.is_infinite() || h.peak_frequency > 1e4);
+    // a MIMO static part dominating a resonance that is smaller
+    let g = StateSpace::new(
+        dmatrix![0.0, 1.0; -1.0, -1.0],
+        dmatrix![0.0, 0.0; 1.0, 0.0],
+        dmatrix![0.1, 0.0; 0.0, 0.0],
+        dmatrix![0.0, 0.0; 0.0, 3.0],
+    )
+    .unwrap();
+    let h = hinf_norm(&g).unwrap();
+    assert!((h.value - 3.0).abs() < 1e-9);
+}
+
 #[test]
 fn freqresp_and_evalfr_errors() {
     let g = StateSpace::new(dmatrix![0.0], dmatrix![1.0], dmatrix![1.0], dmatrix![0.0]).unwrap();
@@ -393,11 +412,26 @@ fn check_hinf(g: &StateSpace) -> std::result::Result<(), TestCaseError> {
         h.peak_frequency
     );
     if h.peak_frequency.is_finite() {
-        let gp = dense_eval(g, point(g, h.peak_frequency));
+        // exactly the σ̄ of our own evaluator at the claimed frequency ...
+        let ev = FreqEvaluator::new(g);
+        let own = max_sv(&ev.eval(ev.point(h.peak_frequency)).unwrap());
+        prop_assert!(
+            (own - h.value).abs() <= 1e-12 * h.value.max(1e-300),
+            "own σ̄ at peak {own} vs value {}",
+            h.value
+        );
+        // ... and of an independent dense solve, to the accuracy that the
+        // conditioning of sI − A at the peak allows (near-boundary poles).
+        let sp = point(g, h.peak_frequency);
+        let n = g.nstates();
+        let m = DMatrix::<Complex64>::identity(n, n) * sp - g.a().map(c);
+        let sv = m.svd(false, false).singular_values;
+        let cond = sv[0] / sv[n - 1];
+        let gp = dense_eval(g, sp);
         let s = max_sv(&gp);
         prop_assert!(
-            (s - h.value).abs() <= 1e-9 * h.value.max(1e-300),
-            "σ̄ at peak {s} vs value {}",
+            (s - h.value).abs() <= (1e-9 + 1e-13 * cond) * h.value.max(1e-300),
+            "σ̄ at peak {s} vs value {} (cond {cond:e})",
             h.value
         );
     }
@@ -475,6 +509,20 @@ proptest! {
     #[test]
     fn hinf_near_boundary_discrete(
         g in nasty_system(Dims::new((1, 8), (1, 2), (1, 2)), disc(), Nasty::NearBoundary)
+    ) {
+        check_hinf(&g)?;
+    }
+
+    #[test]
+    fn hinf_discrete_pole_at_origin(
+        g in nasty_system(Dims::new((1, 8), (1, 2), (1, 2)), disc(), Nasty::SingularA)
+    ) {
+        check_hinf(&g)?;
+    }
+
+    #[test]
+    fn hinf_repeated_poles(
+        g in nasty_system(Dims::new((1, 8), (1, 2), (1, 2)), cont(), Nasty::Repeated)
     ) {
         check_hinf(&g)?;
     }
