@@ -18,7 +18,9 @@
 //! * q₁ = W₁·G₀u (multiplicative-uncertainty weight, W₁·I),
 //! * q₂ = W₂·(w + G₀u) (disturbance weight, W₂·I),
 //! * q₃ = ρ_I·x_I (optional; ρ_I = 0 drops it),
-//! * measurements y = w + G₀u and x_I, control u.
+//! * measurements y = w + G₀u and x_I + ε·w_I, control u (ε =
+//!   [`ServoOptions::integrator_noise`], a regulariser: with ε = 0 the LMI
+//!   optimum is only approached as ‖S‖ → ∞).
 //!
 //! Ĝ has eigenvalues at z = 1 and its D₂₁ = [I; 0] has no full row rank, so the
 //! Riccati formulas do not apply; K̂ = [K_y, K_I] comes from [`hinfsyn_lmi`].
@@ -64,6 +66,11 @@ pub struct ServoOptions {
     pub w2: StateSpace,
     /// Weight ρ_I on the integrator states (0 = not penalised).
     pub integral_weight: f64,
+    /// Fictitious noise ε on the x_I measurement (0 = exact, as in the seed).
+    /// The integrator state is known exactly, which makes S of the LMIs
+    /// unbounded along it (the LMI optimum is not attained); a small ε keeps
+    /// S bounded and the reconstruction well conditioned. Default 1e-3.
+    pub integrator_noise: f64,
     /// Options of the LMI synthesis.
     pub synthesis: HinfsynOptions,
 }
@@ -76,6 +83,7 @@ impl ServoOptions {
             w1,
             w2,
             integral_weight: 0.0,
+            integrator_noise: 1e-3,
             synthesis: HinfsynOptions::default(),
         }
     }
@@ -93,7 +101,7 @@ pub struct ServoDesign {
     pub k: StateSpace,
     /// The H∞ controller K̂ of the augmented plant: inputs [y; x_I].
     pub k_hat: StateSpace,
-    /// The augmented generalised plant Ĝ (inputs [w; u], outputs
+    /// The augmented generalised plant Ĝ (inputs [w; w_I; u], outputs
     /// [q₁; q₂; q₃; y; x_I]).
     pub plant: StateSpace,
     /// Achieved γ (certified bound of the synthesis).
@@ -182,7 +190,8 @@ pub fn servo_plant(g0: &StateSpace, opts: &ServoOptions) -> Result<StateSpace, E
     }
     let n = n0 + n1 + n2 + nt;
     let (o1, o2, oi) = (n0, n0 + n1, n0 + n1 + n2);
-    let nin = p + m;
+    let nwi = if opts.integrator_noise != 0.0 { nt } else { 0 };
+    let nin = p + nwi + m;
     let nq = p + p + if opts.integral_weight != 0.0 { nt } else { 0 };
     let nout = nq + p + nt;
     let mut aa = DMatrix::zeros(n, n);
@@ -191,27 +200,27 @@ pub fn servo_plant(g0: &StateSpace, opts: &ServoOptions) -> Result<StateSpace, E
     let mut dd = DMatrix::zeros(nout, nin);
     // states
     aa.view_mut((0, 0), (n0, n0)).copy_from(a);
-    bb.view_mut((0, p), (n0, m)).copy_from(b);
+    bb.view_mut((0, p + nwi), (n0, m)).copy_from(b);
     aa.view_mut((o1, o1), (n1, n1)).copy_from(a1);
     aa.view_mut((o1, 0), (n1, n0)).copy_from(&(b1 * c));
-    bb.view_mut((o1, p), (n1, m)).copy_from(&(b1 * d));
+    bb.view_mut((o1, p + nwi), (n1, m)).copy_from(&(b1 * d));
     aa.view_mut((o2, o2), (n2, n2)).copy_from(a2);
     aa.view_mut((o2, 0), (n2, n0)).copy_from(&(b2 * c));
     bb.view_mut((o2, 0), (n2, p)).copy_from(b2);
-    bb.view_mut((o2, p), (n2, m)).copy_from(&(b2 * d));
+    bb.view_mut((o2, p + nwi), (n2, m)).copy_from(&(b2 * d));
     aa.view_mut((oi, oi), (nt, nt)).fill_with_identity();
     aa.view_mut((oi, 0), (nt, n0)).copy_from(&(-&e * c));
     bb.view_mut((oi, 0), (nt, p)).copy_from(&(-&e));
-    bb.view_mut((oi, p), (nt, m)).copy_from(&(-&e * d));
+    bb.view_mut((oi, p + nwi), (nt, m)).copy_from(&(-&e * d));
     // q1 = W1 G0 u
     cc.view_mut((0, o1), (p, n1)).copy_from(c1);
     cc.view_mut((0, 0), (p, n0)).copy_from(&(d1 * c));
-    dd.view_mut((0, p), (p, m)).copy_from(&(d1 * d));
+    dd.view_mut((0, p + nwi), (p, m)).copy_from(&(d1 * d));
     // q2 = W2 (w + G0 u)
     cc.view_mut((p, o2), (p, n2)).copy_from(c2);
     cc.view_mut((p, 0), (p, n0)).copy_from(&(d2 * c));
     dd.view_mut((p, 0), (p, p)).copy_from(d2);
-    dd.view_mut((p, p), (p, m)).copy_from(&(d2 * d));
+    dd.view_mut((p, p + nwi), (p, m)).copy_from(&(d2 * d));
     // q3 = ρ_I x_I
     if opts.integral_weight != 0.0 {
         for k in 0..nt {
@@ -221,9 +230,12 @@ pub fn servo_plant(g0: &StateSpace, opts: &ServoOptions) -> Result<StateSpace, E
     // y = w + G0 u
     cc.view_mut((nq, 0), (p, n0)).copy_from(c);
     dd.view_mut((nq, 0), (p, p)).fill_with_identity();
-    dd.view_mut((nq, p), (p, m)).copy_from(d);
+    dd.view_mut((nq, p + nwi), (p, m)).copy_from(d);
     // x_I
     cc.view_mut((nq + p, oi), (nt, nt)).fill_with_identity();
+    for k in 0..nwi {
+        dd[(nq + p + k, p + k)] = opts.integrator_noise;
+    }
     Ok(StateSpace::new_discrete(aa, bb, cc, dd, ts)?)
 }
 

@@ -30,11 +30,13 @@ fn options() -> ServoOptions {
         .unwrap()
         .to_ss()
         .unwrap();
-    ServoOptions::new(vec![0], w1, w2)
+    let mut o = ServoOptions::new(vec![0], w1, w2);
+    o.synthesis = lmi::HinfsynOptions::default().with_backoff(0.02);
+    o
 }
 
 #[test]
-#[ignore = "open: the R, S reconstruction on this plant gives an indefinite X_cl (λmin ≈ −2e-2); see the lmi report"]
+
 fn servo_stand1_zero_steady_state_error() {
     let g0 = stand1();
     let t0 = std::time::Instant::now();
