@@ -112,3 +112,24 @@ fn sb10fd_continuous_optimum() {
     );
     check(&p, &s);
 }
+
+#[test]
+fn d21_without_full_row_rank_and_integrator_on_unit_circle() {
+    // x⁺ = A x + B1 w + B2 u with a pole at z = 1, measurement y = x (noise
+    // free: D21 = 0, rank 0 < 2 rows) — outside the Riccati assumptions.
+    let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.1, 0.0, 0.9]);
+    let b = DMatrix::from_row_slice(2, 2, &[0.1, 0.0, 0.0, 0.1]);
+    let c = DMatrix::from_row_slice(4, 2, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+    let d = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    let p = StateSpace::new_discrete(a, b, c, d, 0.1).unwrap();
+    let s = hinfsyn_lmi(&p, 2, 1).unwrap();
+    let cl = statespace::lft_lower(&p, &s.k, 1, 2).unwrap();
+    let ev = statespace::linalg::eigenvalues(cl.a()).unwrap();
+    assert!(ev.iter().all(|z| z.norm() < 1.0));
+    let nrm = statespace::hinf_norm(&cl).unwrap().value;
+    assert!(
+        nrm <= s.gamma * (1.0 + 1e-4),
+        "‖T‖∞ = {nrm} > γ = {}",
+        s.gamma
+    );
+}
