@@ -133,3 +133,17 @@ fn d21_without_full_row_rank_and_integrator_on_unit_circle() {
         s.gamma
     );
 }
+
+#[test]
+fn optimal_gamma_agrees_with_riccati_hinfsyn() {
+    for (name, p) in [("SB10DD", sb10dd()), ("SB10FD", sb10fd())] {
+        let lmi = hinfsyn_lmi(&p, 2, 2).unwrap();
+        let ric = riccati::hinfsyn(&p, 2, 2, &riccati::HinfOptions::default()).unwrap();
+        let rel = (lmi.gamma - ric.gamma).abs() / ric.gamma;
+        eprintln!(
+            "{name}: LMI γ = {:.6}, Riccati γ = {:.6}, rel {rel:e}",
+            lmi.gamma, ric.gamma
+        );
+        assert!(rel < 1e-3, "{name}: {} vs {}", lmi.gamma, ric.gamma);
+    }
+}
