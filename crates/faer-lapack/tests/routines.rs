@@ -131,8 +131,16 @@ fn dgemm_all_transposes_strides_and_betas() {
                 for &(alpha, beta) in &[(1.3, 0.0), (1.0, 1.0), (-0.4, 0.7), (0.0, 2.0)] {
                     let ua = ta.to_ascii_uppercase();
                     let ub = tb.to_ascii_uppercase();
-                    let a = if ua == b'N' { M::rand(m, k, 2, &mut g) } else { M::rand(k, m, 1, &mut g) };
-                    let b = if ub == b'N' { M::rand(k, n, 3, &mut g) } else { M::rand(n, k, 0, &mut g) };
+                    let a = if ua == b'N' {
+                        M::rand(m, k, 2, &mut g)
+                    } else {
+                        M::rand(k, m, 1, &mut g)
+                    };
+                    let b = if ub == b'N' {
+                        M::rand(k, n, 3, &mut g)
+                    } else {
+                        M::rand(n, k, 0, &mut g)
+                    };
                     let mut cm = M::rand(m, n, 2, &mut g);
                     if beta == 0.0 {
                         for j in 0..n {
@@ -146,8 +154,21 @@ fn dgemm_all_transposes_strides_and_betas() {
                     let (mi, ni, ki) = (m as i32, n as i32, k as i32);
                     let (lda, ldb, ldc) = (a.ld as i32, b.ld as i32, cm.ld as i32);
                     unsafe {
-                        dgemm_(&c(ta), &c(tb), &mi, &ni, &ki, &alpha, a.d.as_ptr(), &lda,
-                            b.d.as_ptr(), &ldb, &beta, cm.d.as_mut_ptr(), &ldc);
+                        dgemm_(
+                            &c(ta),
+                            &c(tb),
+                            &mi,
+                            &ni,
+                            &ki,
+                            &alpha,
+                            a.d.as_ptr(),
+                            &lda,
+                            b.d.as_ptr(),
+                            &ldb,
+                            &beta,
+                            cm.d.as_mut_ptr(),
+                            &ldc,
+                        );
                     }
                     let mut want = c0.clone();
                     for i in 0..m {
@@ -183,7 +204,13 @@ fn strided(v: &[f64], inc: i32) -> Vec<f64> {
 fn unstrided(s: &[f64], len: usize, inc: i32) -> Vec<f64> {
     let a = inc.unsigned_abs() as usize;
     (0..len)
-        .map(|i| if inc > 0 { s[i * a] } else { s[(len - 1 - i) * a] })
+        .map(|i| {
+            if inc > 0 {
+                s[i * a]
+            } else {
+                s[(len - 1 - i) * a]
+            }
+        })
         .collect()
 }
 
@@ -205,8 +232,19 @@ fn dgemv_transposes_and_increments() {
                         let mut ys = strided(&y0, incy);
                         let (mi, ni, lda) = (m as i32, n as i32, a.ld as i32);
                         unsafe {
-                            dgemv_(&c(t), &mi, &ni, &alpha, a.d.as_ptr(), &lda, xs.as_ptr(),
-                                &incx, &beta, ys.as_mut_ptr(), &incy);
+                            dgemv_(
+                                &c(t),
+                                &mi,
+                                &ni,
+                                &alpha,
+                                a.d.as_ptr(),
+                                &lda,
+                                xs.as_ptr(),
+                                &incx,
+                                &beta,
+                                ys.as_mut_ptr(),
+                                &incy,
+                            );
                         }
                         let y = unstrided(&ys, ly, incy);
                         let oa = op(&a, t);
@@ -216,7 +254,10 @@ fn dgemv_transposes_and_increments() {
                                 s += oa.at(i, k) * x[k];
                             }
                             let old = if beta == 0.0 { 0.0 } else { beta * y0[i] };
-                            assert!((y[i] - (alpha * s + old)).abs() < 1e-13, "dgemv {t} {incx} {incy}");
+                            assert!(
+                                (y[i] - (alpha * s + old)).abs() < 1e-13,
+                                "dgemv {t} {incx} {incy}"
+                            );
                         }
                     }
                 }
@@ -242,7 +283,7 @@ fn half(a: &M, upper: bool) -> M {
 fn dsymv_reads_only_its_triangle() {
     let mut g = Lcg(3);
     for &u in b"ULl" {
-        let up = u.to_ascii_uppercase() == b'U';
+        let up = u.eq_ignore_ascii_case(&b'U');
         for &n in &[1usize, 4, 7] {
             for &(incx, incy) in &[(1, 1), (2, -1), (-2, 3)] {
                 for &(alpha, beta) in &[(1.0, 0.0), (-2.0, 0.5)] {
@@ -256,8 +297,18 @@ fn dsymv_reads_only_its_triangle() {
                     let mut ys = strided(&y0, incy);
                     let (ni, lda) = (n as i32, h.ld as i32);
                     unsafe {
-                        dsymv_(&c(u), &ni, &alpha, h.d.as_ptr(), &lda, xs.as_ptr(), &incx,
-                            &beta, ys.as_mut_ptr(), &incy);
+                        dsymv_(
+                            &c(u),
+                            &ni,
+                            &alpha,
+                            h.d.as_ptr(),
+                            &lda,
+                            xs.as_ptr(),
+                            &incx,
+                            &beta,
+                            ys.as_mut_ptr(),
+                            &incy,
+                        );
                     }
                     let y = unstrided(&ys, n, incy);
                     for i in 0..n {
@@ -282,7 +333,10 @@ fn check_triangle_update(out: &M, before: &M, want: &M, up: bool) {
                 assert!((out.at(i, j) - want.at(i, j)).abs() < 1e-12, "({i},{j})");
             } else {
                 let (o, b) = (out.at(i, j), before.at(i, j));
-                assert!(o == b || (o.is_nan() && b.is_nan()), "other triangle touched");
+                assert!(
+                    o == b || (o.is_nan() && b.is_nan()),
+                    "other triangle touched"
+                );
             }
         }
     }
@@ -296,7 +350,11 @@ fn dsyrk_every_uplo_trans() {
             for &(n, k) in &[(4usize, 3usize), (1, 2), (5, 5), (3, 0)] {
                 for &(alpha, beta) in &[(1.0, 0.0), (2.0, 1.0), (-0.5, 0.3)] {
                     let up = u == b'U';
-                    let a = if t == b'N' { M::rand(n, k, 1, &mut g) } else { M::rand(k, n, 2, &mut g) };
+                    let a = if t == b'N' {
+                        M::rand(n, k, 1, &mut g)
+                    } else {
+                        M::rand(k, n, 2, &mut g)
+                    };
                     let mut cm = M::rand(n, n, 1, &mut g);
                     if beta == 0.0 {
                         cm = half(&cm, !up); // our triangle NaN (must not be read)
@@ -310,14 +368,28 @@ fn dsyrk_every_uplo_trans() {
                     let mut want = before.clone();
                     for i in 0..n {
                         for j in 0..n {
-                            let old = if beta == 0.0 { 0.0 } else { beta * before.at(i, j) };
+                            let old = if beta == 0.0 {
+                                0.0
+                            } else {
+                                beta * before.at(i, j)
+                            };
                             want.set(i, j, alpha * p.at(i, j) + old);
                         }
                     }
                     let (ni, ki, lda, ldc) = (n as i32, k as i32, a.ld as i32, cm.ld as i32);
                     unsafe {
-                        dsyrk_(&c(u), &c(t), &ni, &ki, &alpha, a.d.as_ptr(), &lda, &beta,
-                            cm.d.as_mut_ptr(), &ldc);
+                        dsyrk_(
+                            &c(u),
+                            &c(t),
+                            &ni,
+                            &ki,
+                            &alpha,
+                            a.d.as_ptr(),
+                            &lda,
+                            &beta,
+                            cm.d.as_mut_ptr(),
+                            &ldc,
+                        );
                     }
                     check_triangle_update(&cm, &before, &want, up);
                 }
@@ -353,15 +425,31 @@ fn dsyr2k_every_uplo_trans() {
                     let mut want = before.clone();
                     for i in 0..n {
                         for j in 0..n {
-                            let old = if beta == 0.0 { 0.0 } else { beta * before.at(i, j) };
+                            let old = if beta == 0.0 {
+                                0.0
+                            } else {
+                                beta * before.at(i, j)
+                            };
                             want.set(i, j, alpha * (p1.at(i, j) + p2.at(i, j)) + old);
                         }
                     }
                     let (ni, ki, lda, ldb, ldc) =
                         (n as i32, k as i32, a.ld as i32, b.ld as i32, cm.ld as i32);
                     unsafe {
-                        dsyr2k_(&c(u), &c(t), &ni, &ki, &alpha, a.d.as_ptr(), &lda, b.d.as_ptr(),
-                            &ldb, &beta, cm.d.as_mut_ptr(), &ldc);
+                        dsyr2k_(
+                            &c(u),
+                            &c(t),
+                            &ni,
+                            &ki,
+                            &alpha,
+                            a.d.as_ptr(),
+                            &lda,
+                            b.d.as_ptr(),
+                            &ldb,
+                            &beta,
+                            cm.d.as_mut_ptr(),
+                            &ldc,
+                        );
                     }
                     check_triangle_update(&cm, &before, &want, up);
                 }
@@ -394,8 +482,20 @@ fn dpotrf_dpotrs_both_triangles() {
                     }
                 }
             }
-            let rec = if up { tri.t().mul(&tri) } else { tri.mul(&tri.t()) };
-            assert!(maxdiff(&rec, &M { ld: s.ld, ..s.clone() }) < 1e-12 * n as f64 * n as f64);
+            let rec = if up {
+                tri.t().mul(&tri)
+            } else {
+                tri.mul(&tri.t())
+            };
+            assert!(
+                maxdiff(
+                    &rec,
+                    &M {
+                        ld: s.ld,
+                        ..s.clone()
+                    }
+                ) < 1e-12 * n as f64 * n as f64
+            );
             for i in 0..n {
                 assert!(tri.at(i, i) > 0.0);
             }
@@ -409,9 +509,28 @@ fn dpotrf_dpotrs_both_triangles() {
                 }
             }
             let (nr, ldb) = (3i32, bp.ld as i32);
-            unsafe { dpotrs_(&c(u), &ni, &nr, f.d.as_ptr(), &lda, bp.d.as_mut_ptr(), &ldb, &mut info) };
+            unsafe {
+                dpotrs_(
+                    &c(u),
+                    &ni,
+                    &nr,
+                    f.d.as_ptr(),
+                    &lda,
+                    bp.d.as_mut_ptr(),
+                    &ldb,
+                    &mut info,
+                )
+            };
             assert_eq!(info, 0);
-            assert!(maxdiff(&bp, &M { ld: x.ld, ..x.clone() }) < 1e-10);
+            assert!(
+                maxdiff(
+                    &bp,
+                    &M {
+                        ld: x.ld,
+                        ..x.clone()
+                    }
+                ) < 1e-10
+            );
         }
         // not positive definite at order 3
         let mut a = M::spd(4, 0, &mut g);
@@ -446,15 +565,44 @@ fn dgesv_solves_and_returns_lapack_pivots() {
         let mut ipiv = vec![0i32; n];
         let (ni, nr, lda, ldb) = (n as i32, 2i32, f.ld as i32, bp.ld as i32);
         let mut info = 9;
-        unsafe { dgesv_(&ni, &nr, f.d.as_mut_ptr(), &lda, ipiv.as_mut_ptr(), bp.d.as_mut_ptr(), &ldb, &mut info) };
+        unsafe {
+            dgesv_(
+                &ni,
+                &nr,
+                f.d.as_mut_ptr(),
+                &lda,
+                ipiv.as_mut_ptr(),
+                bp.d.as_mut_ptr(),
+                &ldb,
+                &mut info,
+            )
+        };
         assert_eq!(info, 0);
-        assert!(maxdiff(&bp, &M { ld: x.ld, ..x.clone() }) < 1e-9);
+        assert!(
+            maxdiff(
+                &bp,
+                &M {
+                    ld: x.ld,
+                    ..x.clone()
+                }
+            ) < 1e-9
+        );
         // A = P L U with P the product of the interchanges in ipiv
         let mut l = M::rand(n, n, 0, &mut g);
         let mut u = M::rand(n, n, 0, &mut g);
         for i in 0..n {
             for j in 0..n {
-                l.set(i, j, if i > j { f.at(i, j) } else if i == j { 1.0 } else { 0.0 });
+                l.set(
+                    i,
+                    j,
+                    if i > j {
+                        f.at(i, j)
+                    } else if i == j {
+                        1.0
+                    } else {
+                        0.0
+                    },
+                );
                 u.set(i, j, if i <= j { f.at(i, j) } else { 0.0 });
                 if i > j {
                     assert!(f.at(i, j).abs() <= 1.0 + 1e-15, "partial pivoting bounds L");
@@ -471,7 +619,15 @@ fn dgesv_solves_and_returns_lapack_pivots() {
                 pa.set(j, col, t);
             }
         }
-        assert!(maxdiff(&l.mul(&u), &M { ld: pa.ld, ..pa.clone() }) < 1e-12 * n as f64);
+        assert!(
+            maxdiff(
+                &l.mul(&u),
+                &M {
+                    ld: pa.ld,
+                    ..pa.clone()
+                }
+            ) < 1e-12 * n as f64
+        );
     }
     // exactly singular: zero column 2 → U(2,2) = 0 at the latest
     let mut a = M::rand(3, 3, 0, &mut g);
@@ -481,7 +637,18 @@ fn dgesv_solves_and_returns_lapack_pivots() {
     let mut b = [1.0, 2.0, 3.0];
     let mut ipiv = [0i32; 3];
     let mut info = 0;
-    unsafe { dgesv_(&3, &1, a.d.as_mut_ptr(), &3, ipiv.as_mut_ptr(), b.as_mut_ptr(), &3, &mut info) };
+    unsafe {
+        dgesv_(
+            &3,
+            &1,
+            a.d.as_mut_ptr(),
+            &3,
+            ipiv.as_mut_ptr(),
+            b.as_mut_ptr(),
+            &3,
+            &mut info,
+        )
+    };
     assert_eq!(info, 2);
 }
 
@@ -507,9 +674,29 @@ fn dsyevr_jobs_ranges_uplos() {
                     let mut wq = [0.0];
                     let mut iwq = [0i32];
                     unsafe {
-                        dsyevr_(&c(jobz), &c(range), &c(u), &ni, a.d.as_mut_ptr(), &lda, &vl, &vu,
-                            &il, &iu, &abstol, &mut m, w.as_mut_ptr(), z.as_mut_ptr(), &ldz,
-                            isuppz.as_mut_ptr(), wq.as_mut_ptr(), &-1, iwq.as_mut_ptr(), &-1, &mut info);
+                        dsyevr_(
+                            &c(jobz),
+                            &c(range),
+                            &c(u),
+                            &ni,
+                            a.d.as_mut_ptr(),
+                            &lda,
+                            &vl,
+                            &vu,
+                            &il,
+                            &iu,
+                            &abstol,
+                            &mut m,
+                            w.as_mut_ptr(),
+                            z.as_mut_ptr(),
+                            &ldz,
+                            isuppz.as_mut_ptr(),
+                            wq.as_mut_ptr(),
+                            &-1,
+                            iwq.as_mut_ptr(),
+                            &-1,
+                            &mut info,
+                        );
                     }
                     assert_eq!(info, 0);
                     assert_eq!(wq[0] as usize, (26 * n).max(1));
@@ -518,9 +705,29 @@ fn dsyevr_jobs_ranges_uplos() {
                     let mut iwork = vec![0i32; iwq[0] as usize];
                     let (lw, liw) = (work.len() as i32, iwork.len() as i32);
                     unsafe {
-                        dsyevr_(&c(jobz), &c(range), &c(u), &ni, a.d.as_mut_ptr(), &lda, &vl, &vu,
-                            &il, &iu, &abstol, &mut m, w.as_mut_ptr(), z.as_mut_ptr(), &ldz,
-                            isuppz.as_mut_ptr(), work.as_mut_ptr(), &lw, iwork.as_mut_ptr(), &liw, &mut info);
+                        dsyevr_(
+                            &c(jobz),
+                            &c(range),
+                            &c(u),
+                            &ni,
+                            a.d.as_mut_ptr(),
+                            &lda,
+                            &vl,
+                            &vu,
+                            &il,
+                            &iu,
+                            &abstol,
+                            &mut m,
+                            w.as_mut_ptr(),
+                            z.as_mut_ptr(),
+                            &ldz,
+                            isuppz.as_mut_ptr(),
+                            work.as_mut_ptr(),
+                            &lw,
+                            iwork.as_mut_ptr(),
+                            &liw,
+                            &mut info,
+                        );
                     }
                     assert_eq!(info, 0);
                     // reference eigenvalues: Jacobi-free check via the full set
@@ -543,7 +750,10 @@ fn dsyevr_jobs_ranges_uplos() {
                         let tr: f64 = (0..n).map(|i| s.at(i, i)).sum();
                         let sum: f64 = w.iter().sum();
                         assert!((tr - sum).abs() < 1e-12 * n as f64);
-                        let fro: f64 = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| s.at(i, j).powi(2)).sum();
+                        let fro: f64 = (0..n)
+                            .flat_map(|i| (0..n).map(move |j| (i, j)))
+                            .map(|(i, j)| s.at(i, j).powi(2))
+                            .sum();
                         let sq: f64 = w.iter().map(|x| x * x).sum();
                         assert!((fro - sq).abs() < 1e-11 * n as f64);
                     }
@@ -575,33 +785,83 @@ fn dsyevr_jobs_ranges_uplos() {
     let (mut m, mut info) = (0, 0);
     let (mut w, mut z, mut is, mut wk, mut iw) = ([0.0], [0.0], [0i32; 2], [0.0; 26], [0i32; 10]);
     unsafe {
-        dsyevr_(&c(b'V'), &c(b'V'), &c(b'U'), &1, a.as_mut_ptr(), &1, &1.0, &0.0, &1, &1, &0.0,
-            &mut m, w.as_mut_ptr(), z.as_mut_ptr(), &1, is.as_mut_ptr(), wk.as_mut_ptr(), &26,
-            iw.as_mut_ptr(), &10, &mut info);
+        dsyevr_(
+            &c(b'V'),
+            &c(b'V'),
+            &c(b'U'),
+            &1,
+            a.as_mut_ptr(),
+            &1,
+            &1.0,
+            &0.0,
+            &1,
+            &1,
+            &0.0,
+            &mut m,
+            w.as_mut_ptr(),
+            z.as_mut_ptr(),
+            &1,
+            is.as_mut_ptr(),
+            wk.as_mut_ptr(),
+            &26,
+            iw.as_mut_ptr(),
+            &10,
+            &mut info,
+        );
     }
     assert_eq!(info, -8);
     unsafe {
-        dsyevr_(&c(b'V'), &c(b'A'), &c(b'U'), &1, a.as_mut_ptr(), &1, &0.0, &0.0, &0, &0, &0.0,
-            &mut m, w.as_mut_ptr(), z.as_mut_ptr(), &1, is.as_mut_ptr(), wk.as_mut_ptr(), &2,
-            iw.as_mut_ptr(), &10, &mut info);
+        dsyevr_(
+            &c(b'V'),
+            &c(b'A'),
+            &c(b'U'),
+            &1,
+            a.as_mut_ptr(),
+            &1,
+            &0.0,
+            &0.0,
+            &0,
+            &0,
+            &0.0,
+            &mut m,
+            w.as_mut_ptr(),
+            z.as_mut_ptr(),
+            &1,
+            is.as_mut_ptr(),
+            wk.as_mut_ptr(),
+            &2,
+            iw.as_mut_ptr(),
+            &10,
+            &mut info,
+        );
     }
     assert_eq!(info, -18);
 }
 
-fn check_svd(a: &M, s: &[f64], u: Option<(&[f64], usize, usize)>, vt: Option<(&[f64], usize, usize)>) {
+fn check_svd(
+    a: &M,
+    s: &[f64],
+    u: Option<(&[f64], usize, usize)>,
+    vt: Option<(&[f64], usize, usize)>,
+) {
     let (m, n) = (a.r, a.c);
     let mn = m.min(n);
     for i in 1..mn {
         assert!(s[i - 1] >= s[i] && s[i] >= 0.0);
     }
-    let fro: f64 = (0..m).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| a.at(i, j).powi(2)).sum();
+    let fro: f64 = (0..m)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| a.at(i, j).powi(2))
+        .sum();
     let sq: f64 = s[..mn].iter().map(|x| x * x).sum();
     assert!((fro - sq).abs() < 1e-11 * fro.max(1.0));
     if let (Some((ud, ldu, ucols)), Some((vd, ldv, vrows))) = (u, vt) {
         // A = U[:, :mn] diag(s) Vt[:mn, :]
         for i in 0..m {
             for j in 0..n {
-                let r: f64 = (0..mn).map(|k| ud[i + k * ldu] * s[k] * vd[k + j * ldv]).sum();
+                let r: f64 = (0..mn)
+                    .map(|k| ud[i + k * ldu] * s[k] * vd[k + j * ldv])
+                    .sum();
                 assert!((r - a.at(i, j)).abs() < 1e-11);
             }
         }
@@ -629,8 +889,16 @@ fn dgesdd_and_dgesvd_all_jobs_shapes() {
             for &job in b"NSA" {
                 let a = M::rand(m, n, 2, &mut g);
                 let mut f = a.clone();
-                let ucols = match job { b'A' => m, b'S' => mn, _ => 0 };
-                let vrows = match job { b'A' => n, b'S' => mn, _ => 0 };
+                let ucols = match job {
+                    b'A' => m,
+                    b'S' => mn,
+                    _ => 0,
+                };
+                let vrows = match job {
+                    b'A' => n,
+                    b'S' => mn,
+                    _ => 0,
+                };
                 let ldu = m + 1;
                 let ldv = vrows.max(1) + 2;
                 let mut u = vec![f64::NAN; ldu * m.max(1)];
@@ -638,15 +906,44 @@ fn dgesdd_and_dgesvd_all_jobs_shapes() {
                 let mut s = vec![f64::NAN; mn];
                 let mut iwork = vec![0i32; 8 * mn];
                 let mut info = 9;
-                let (mi, ni, lda, ldui, ldvi) = (m as i32, n as i32, f.ld as i32, ldu as i32, ldv as i32);
+                let (mi, ni, lda, ldui, ldvi) =
+                    (m as i32, n as i32, f.ld as i32, ldu as i32, ldv as i32);
                 let mut q = [0.0];
                 unsafe {
                     if driver == 0 {
-                        dgesdd_(&c(job), &mi, &ni, f.d.as_mut_ptr(), &lda, s.as_mut_ptr(), u.as_mut_ptr(),
-                            &ldui, vt.as_mut_ptr(), &ldvi, q.as_mut_ptr(), &-1, iwork.as_mut_ptr(), &mut info);
+                        dgesdd_(
+                            &c(job),
+                            &mi,
+                            &ni,
+                            f.d.as_mut_ptr(),
+                            &lda,
+                            s.as_mut_ptr(),
+                            u.as_mut_ptr(),
+                            &ldui,
+                            vt.as_mut_ptr(),
+                            &ldvi,
+                            q.as_mut_ptr(),
+                            &-1,
+                            iwork.as_mut_ptr(),
+                            &mut info,
+                        );
                     } else {
-                        dgesvd_(&c(job), &c(job), &mi, &ni, f.d.as_mut_ptr(), &lda, s.as_mut_ptr(), u.as_mut_ptr(),
-                            &ldui, vt.as_mut_ptr(), &ldvi, q.as_mut_ptr(), &-1, &mut info);
+                        dgesvd_(
+                            &c(job),
+                            &c(job),
+                            &mi,
+                            &ni,
+                            f.d.as_mut_ptr(),
+                            &lda,
+                            s.as_mut_ptr(),
+                            u.as_mut_ptr(),
+                            &ldui,
+                            vt.as_mut_ptr(),
+                            &ldvi,
+                            q.as_mut_ptr(),
+                            &-1,
+                            &mut info,
+                        );
                     }
                 }
                 assert_eq!(info, 0);
@@ -655,11 +952,39 @@ fn dgesdd_and_dgesvd_all_jobs_shapes() {
                 let lw = work.len() as i32;
                 unsafe {
                     if driver == 0 {
-                        dgesdd_(&c(job), &mi, &ni, f.d.as_mut_ptr(), &lda, s.as_mut_ptr(), u.as_mut_ptr(),
-                            &ldui, vt.as_mut_ptr(), &ldvi, work.as_mut_ptr(), &lw, iwork.as_mut_ptr(), &mut info);
+                        dgesdd_(
+                            &c(job),
+                            &mi,
+                            &ni,
+                            f.d.as_mut_ptr(),
+                            &lda,
+                            s.as_mut_ptr(),
+                            u.as_mut_ptr(),
+                            &ldui,
+                            vt.as_mut_ptr(),
+                            &ldvi,
+                            work.as_mut_ptr(),
+                            &lw,
+                            iwork.as_mut_ptr(),
+                            &mut info,
+                        );
                     } else {
-                        dgesvd_(&c(job), &c(job), &mi, &ni, f.d.as_mut_ptr(), &lda, s.as_mut_ptr(), u.as_mut_ptr(),
-                            &ldui, vt.as_mut_ptr(), &ldvi, work.as_mut_ptr(), &lw, &mut info);
+                        dgesvd_(
+                            &c(job),
+                            &c(job),
+                            &mi,
+                            &ni,
+                            f.d.as_mut_ptr(),
+                            &lda,
+                            s.as_mut_ptr(),
+                            u.as_mut_ptr(),
+                            &ldui,
+                            vt.as_mut_ptr(),
+                            &ldvi,
+                            work.as_mut_ptr(),
+                            &lw,
+                            &mut info,
+                        );
                     }
                 }
                 assert_eq!(info, 0);
@@ -678,25 +1003,63 @@ fn dgesdd_and_dgesvd_all_jobs_shapes() {
     // mixed jobs of dgesvd: U only / Vt only
     let a = M::rand(4, 3, 0, &mut g);
     let mut f = a.clone();
-    let (mut s, mut u, mut vt, mut w) = (vec![0.0; 3], vec![0.0; 16], vec![f64::NAN; 9], vec![0.0; 64]);
+    let (mut s, mut u, mut vt, mut w) = (
+        vec![0.0; 3],
+        vec![0.0; 16],
+        vec![f64::NAN; 9],
+        vec![0.0; 64],
+    );
     let mut info = 0;
     unsafe {
-        dgesvd_(&c(b'A'), &c(b'N'), &4, &3, f.d.as_mut_ptr(), &4, s.as_mut_ptr(), u.as_mut_ptr(), &4,
-            vt.as_mut_ptr(), &1, w.as_mut_ptr(), &64, &mut info);
+        dgesvd_(
+            &c(b'A'),
+            &c(b'N'),
+            &4,
+            &3,
+            f.d.as_mut_ptr(),
+            &4,
+            s.as_mut_ptr(),
+            u.as_mut_ptr(),
+            &4,
+            vt.as_mut_ptr(),
+            &1,
+            w.as_mut_ptr(),
+            &64,
+            &mut info,
+        );
     }
     assert_eq!(info, 0);
     assert!(vt.iter().all(|x| x.is_nan()));
     // Uᵀ A has rows of norm s_k
     for k in 0..3 {
         let r: f64 = (0..3)
-            .map(|j| (0..4).map(|i| u[i + k * 4] * a.at(i, j)).sum::<f64>().powi(2))
+            .map(|j| {
+                (0..4)
+                    .map(|i| u[i + k * 4] * a.at(i, j))
+                    .sum::<f64>()
+                    .powi(2)
+            })
             .sum::<f64>()
             .sqrt();
         assert!((r - s[k]).abs() < 1e-12);
     }
     unsafe {
-        dgesdd_(&c(b'O'), &4, &3, f.d.as_mut_ptr(), &4, s.as_mut_ptr(), u.as_mut_ptr(), &4,
-            vt.as_mut_ptr(), &3, w.as_mut_ptr(), &64, [0i32; 24].as_mut_ptr(), &mut info);
+        dgesdd_(
+            &c(b'O'),
+            &4,
+            &3,
+            f.d.as_mut_ptr(),
+            &4,
+            s.as_mut_ptr(),
+            u.as_mut_ptr(),
+            &4,
+            vt.as_mut_ptr(),
+            &3,
+            w.as_mut_ptr(),
+            &64,
+            [0i32; 24].as_mut_ptr(),
+            &mut info,
+        );
     }
     assert_eq!(info, -1);
 }
