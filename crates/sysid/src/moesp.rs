@@ -188,8 +188,13 @@ fn hankel_transposed(
             for ch in 0..d.ncols() {
                 let off = ch * d.nrows() + start + i;
                 let s = &d.as_slice()[off..off + l];
-                for (r, v) in s.iter().enumerate() {
-                    h[(r, col)] = *v;
+                match h.col_mut(col).try_as_col_major_mut() {
+                    Some(c) => c.as_slice_mut().copy_from_slice(s),
+                    None => {
+                        for (r, v) in s.iter().enumerate() {
+                            h[(r, col)] = *v;
+                        }
+                    }
                 }
                 col += 1;
             }
