@@ -26,6 +26,19 @@
 //! instantiation; binaries that solve in `f64` never reference them, and the
 //! linker drops those code paths, so they are not provided.)
 //!
+//! ```
+//! // C = A·B for 2×2 column-major matrices, through the Fortran-ABI symbol.
+//! let (a, b) = ([1.0, 3.0, 2.0, 4.0], [5.0, 7.0, 6.0, 8.0]);
+//! let mut c = [0.0; 4];
+//! let (n, one, zero) = (2, 1.0, 0.0);
+//! let t = b'N' as std::ffi::c_char;
+//! unsafe {
+//!     faer_lapack::dgemm_(&t, &t, &n, &n, &n, &one, a.as_ptr(), &n, b.as_ptr(), &n,
+//!         &zero, c.as_mut_ptr(), &n);
+//! }
+//! assert_eq!(c, [19.0, 43.0, 22.0, 50.0]);
+//! ```
+//!
 //! # Method
 //!
 //! Every matrix argument is viewed in place as a faer `MatRef`/`MatMut` with
