@@ -44,4 +44,7 @@ pub use hinf::{hinfsyn, hinfsyn_gamma, HinfOptions, HinfSolution};
 pub mod pseudo;
 pub use pseudo::{care_pseudo, PseudoSolution};
 pub mod nonstandard;
-pub use nonstandard::{nonstandard_x, NonstandardX};
+pub use nonstandard::{
+    hinfsyn_nonstandard, hinfsyn_nonstandard_gamma, nonstandard_x, NonstandardSolution,
+    NonstandardX,
+};

@@ -1,10 +1,16 @@
 //! Seed 001 §4: assumptions A1–A4 of the non-standard H∞ problem and the
 //! pseudo-stabilising X∞ of eq. (26), cross-checked against the
 //! stabilising X∞ of the transformed plant G̃ (error coordinates
-//! x̄ = x_p − V_p x_w, which remove the weight's jω-axis modes).
+//! x̄ = x_p − V_p x_w, which remove the weight's jω-axis modes); and the
+//! complete procedure K = U·K̃ of §4.2 on a plant with an input
+//! eccentricity-like disturbance at ω₀ = 25.13 rad/s.
 
 use nalgebra::{dmatrix, DMatrix};
-use riccati::{care, nonstandard_x, Error};
+use num_complex::Complex64;
+use proptest::prelude::*;
+use riccati::{
+    care, hinfsyn_nonstandard, hinfsyn_nonstandard_gamma, nonstandard_x, Error, HinfOptions,
+};
 use statespace::StateSpace;
 
 struct Built {
@@ -90,5 +96,262 @@ fn a4_violation_is_named() {
     match nonstandard_x(&bt.plant, 1, 1, &bt.aw, 5.0) {
         Err(Error::AssumptionViolated { which, .. }) => assert_eq!(which, "A4"),
         other => panic!("expected A4 violation, got {other:?}"),
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The complete procedure K = U·K̃ (seed 001 §4.2 steps 1–4).
+
+const W0: f64 = 25.13;
+
+/// A plant P = (A_p, B_p, C_p) with an input disturbance d = W_w w₁,
+/// W_w(s) = ω₀/(s² + ω₀²) (poles ±jω₀, strictly proper so that D₁₁ = 0),
+/// performance weight W_e = a/(s + ε) on the plant output, control weight
+/// ρ on the total plant input u + d (which the rejection of d leaves
+/// finite), sensor noise η w₂:
+///
+/// states (x_p, x_e, x_w), inputs (w₁, w₂, u), outputs
+/// z = (a x_e, ρ(u + d)), y = C_p x_p + η w₂.
+///
+/// Steady state of perfect rejection: x = (0, 0, x_w), u = −d: so
+/// V = (0, 0, I), Γ = −C_w ≠ 0 (A3), C₂V = 0 (A4), and the weight modes
+/// are observable from y through the plant — K must contain ±jω₀.
+fn disturbance_plant(
+    ap: &DMatrix<f64>,
+    bp: &DMatrix<f64>,
+    cp: &DMatrix<f64>,
+    w0: f64,
+) -> (StateSpace, DMatrix<f64>) {
+    let (a_e, eps, rho, eta) = (20.0, 0.05, 0.5, 0.1);
+    let np = ap.nrows();
+    let n = np + 3;
+    let aw = dmatrix![0.0, w0; -w0, 0.0];
+    let bw = dmatrix![0.0; 1.0];
+    let cw = dmatrix![1.0, 0.0];
+    let mut a = DMatrix::zeros(n, n);
+    a.view_mut((0, 0), (np, np)).copy_from(ap);
+    a.view_mut((0, np + 1), (np, 2)).copy_from(&(bp * &cw));
+    a.view_mut((np, 0), (1, np)).copy_from(cp);
+    a[(np, np)] = -eps;
+    a.view_mut((np + 1, np + 1), (2, 2)).copy_from(&aw);
+    let mut b = DMatrix::zeros(n, 3);
+    b.view_mut((np + 1, 0), (2, 1)).copy_from(&bw);
+    b.view_mut((0, 2), (np, 1)).copy_from(bp);
+    let mut c = DMatrix::zeros(3, n);
+    c[(0, np)] = a_e;
+    c.view_mut((1, np + 1), (1, 2)).copy_from(&(&cw * rho));
+    c.view_mut((2, 0), (1, np)).copy_from(cp);
+    let d = dmatrix![0.0, 0.0, 0.0; 0.0, 0.0, rho; 0.0, eta, 0.0];
+    (StateSpace::new(a, b, c, d).unwrap(), aw)
+}
+
+/// The bare plant with the disturbance at its input: inputs (d, u),
+/// outputs (y, y) — the first is observed, the second fed to K.
+fn bare_loop_plant(ap: &DMatrix<f64>, bp: &DMatrix<f64>, cp: &DMatrix<f64>) -> StateSpace {
+    let mut b = DMatrix::zeros(ap.nrows(), 2);
+    b.columns_mut(0, 1).copy_from(bp);
+    b.columns_mut(1, 1).copy_from(bp);
+    let mut c = DMatrix::zeros(2, ap.nrows());
+    c.rows_mut(0, 1).copy_from(cp);
+    c.rows_mut(1, 1).copy_from(cp);
+    StateSpace::new(ap.clone(), b, c, DMatrix::zeros(2, 2)).unwrap()
+}
+
+fn worked_example() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    (
+        dmatrix![-1.0, 2.0; 0.0, -3.0],
+        dmatrix![0.0; 1.0],
+        dmatrix![1.0, 0.0],
+    )
+}
+
+/// The invariants every returned solution must satisfy.
+fn check_solution(sol: &riccati::NonstandardSolution, w0: f64, opts: &HinfOptions) {
+    // K contains the internal model ±jω₀.
+    let kp = statespace::poles(&sol.controller).unwrap();
+    for target in [Complex64::new(0.0, w0), Complex64::new(0.0, -w0)] {
+        let d = kp
+            .iter()
+            .map(|z| (z - target).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            d <= 1e-6 * w0,
+            "K has no pole near {target}: distance {d:e}"
+        );
+    }
+    assert!(sol.internal_model_error <= 1e-6);
+    // Closed loop of G̃ with K̃: stable, norm ≤ γ(1 + 1e-6), by an independent hinf_norm.
+    assert!(statespace::is_stable(&sol.closed_loop_transformed).unwrap());
+    let nrm = statespace::hinf_norm(&sol.closed_loop_transformed)
+        .unwrap()
+        .value;
+    assert!(
+        nrm <= sol.gamma * (1.0 + opts.norm_tol),
+        "‖F_l(G̃, K̃)‖∞ = {nrm} > γ = {}",
+        sol.gamma
+    );
+    // F_l(G, K) = F_l(G̃, K̃) as transfer functions; its only unstable
+    // eigenvalues are the k = 2 weight modes.
+    assert!(
+        sol.lft_mismatch < 1e-6,
+        "lft mismatch {:e}",
+        sol.lft_mismatch
+    );
+    assert!(sol.max_re_other < 0.0);
+    let ev = statespace::poles(&sol.closed_loop).unwrap();
+    let on_axis = ev.iter().filter(|z| !(z.re < -1e-7 * w0)).count();
+    assert_eq!(on_axis, 2, "closed-loop eigenvalues {ev:?}");
+    // Seed step 3: pseudo-stabilising X of G = stabilising X∞ of G̃.
+    assert!(sol.x_mismatch < 1e-7, "X mismatch {:e}", sol.x_mismatch);
+    assert!(sol.x_pseudo.pseudo.xv < 1e-10);
+    assert!(sol.regulator_residuals.iter().all(|r| *r < 1e-10));
+    // U is biproper with its poles at λ(A_w) and stable zeros.
+    let u = &sol.u_factor;
+    let zeros = statespace::linalg::eigenvalues(&(u.a() - u.b() * u.c())).unwrap();
+    assert!(zeros.iter().all(|z| z.re < 0.0), "zeros of U {zeros:?}");
+    assert_eq!(
+        sol.controller.nstates(),
+        sol.k_tilde.k.nstates() + u.nstates()
+    );
+}
+
+#[test]
+fn worked_example_rejects_the_eccentricity_sine() {
+    let (ap, bp, cp) = worked_example();
+    let (g, aw) = disturbance_plant(&ap, &bp, &cp, W0);
+    let opts = HinfOptions::default();
+    // Without the procedure the standard synthesis must refuse this plant.
+    assert!(riccati::hinfsyn(&g, 1, 1, &opts).is_err());
+    let sol = hinfsyn_nonstandard(&g, 1, 1, &aw, &opts).unwrap();
+    eprintln!(
+        "gamma = {:.6} (bisection lower {:.6}, {} steps), norm F_l(G~,K~) = {:.6}, K order {}, \
+         internal-model error {:.2e}, X mismatch {:.2e}, lft mismatch {:.2e}, max Re other {:.3e}",
+        sol.gamma,
+        sol.k_tilde.gamma_lower,
+        sol.k_tilde.iterations,
+        sol.k_tilde.achieved_norm,
+        sol.controller.nstates(),
+        sol.internal_model_error,
+        sol.x_mismatch,
+        sol.lft_mismatch,
+        sol.max_re_other
+    );
+    check_solution(&sol, W0, &opts);
+    assert!((sol.gamma - sol.k_tilde.gamma_lower) <= 1e-4 * sol.gamma);
+
+    // The bare plant P with the disturbance d at its input, closed with K.
+    let loop_ =
+        statespace::lft_lower(&bare_loop_plant(&ap, &bp, &cp), &sol.controller, 1, 1).unwrap();
+    assert!(statespace::is_stable(&loop_).unwrap(), "P–K loop unstable");
+    let s0 = Complex64::new(0.0, W0);
+    let t_dy = statespace::evalfr(&loop_, s0).unwrap()[(0, 0)].norm();
+    let p0 = statespace::evalfr(
+        &StateSpace::new(ap.clone(), bp.clone(), cp.clone(), DMatrix::zeros(1, 1)).unwrap(),
+        s0,
+    )
+    .unwrap()[(0, 0)]
+        .norm();
+    eprintln!("|T_dy(jω0)| = {t_dy:.2e}, |P(jω0)| = {p0:.3e}");
+    assert!(
+        t_dy <= 1e-6 * p0,
+        "|T_dy(jω0)| = {t_dy:e} vs |P(jω0)| = {p0:e}"
+    );
+    // Time domain: y(t) for d = sin(ω₀t) decays to zero.
+    let slow = statespace::poles(&loop_)
+        .unwrap()
+        .iter()
+        .map(|z| -z.re)
+        .fold(f64::INFINITY, f64::min);
+    let tf = (12.0 / slow).clamp(2.0, 60.0);
+    let dt = 2e-3;
+    let nt = (tf / dt) as usize;
+    let t: Vec<f64> = (0..nt).map(|i| i as f64 * dt).collect();
+    let d = DMatrix::from_fn(nt, 1, |i, _| (W0 * t[i]).sin());
+    let r = statespace::lsim(&loop_, &d, &t, None).unwrap();
+    let peak = r.y.column(0).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let tail =
+        r.y.column(0)
+            .rows(nt - nt / 20, nt / 20)
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+    eprintln!("lsim over {tf:.1} s: peak |y| = {peak:.3e}, final-5% max |y| = {tail:.3e}");
+    assert!(
+        tail <= 1e-2 * p0.max(peak),
+        "tail {tail:e}, peak {peak:e}, |P(jω0)| {p0:e}"
+    );
+}
+
+#[test]
+fn fixed_gamma_above_optimum() {
+    let (ap, bp, cp) = worked_example();
+    let (g, aw) = disturbance_plant(&ap, &bp, &cp, W0);
+    let opts = HinfOptions::default();
+    let opt = hinfsyn_nonstandard(&g, 1, 1, &aw, &opts).unwrap().gamma;
+    let sol = hinfsyn_nonstandard_gamma(&g, 1, 1, &aw, 1.5 * opt, &opts).unwrap();
+    assert_eq!(sol.gamma, 1.5 * opt);
+    check_solution(&sol, W0, &opts);
+    // Below the optimum: a named infeasibility, not a controller.
+    match hinfsyn_nonstandard_gamma(&g, 1, 1, &aw, 0.9 * opt, &opts) {
+        Err(Error::GammaInfeasible { .. }) | Err(Error::NoStabilizingSolution { .. }) => {}
+        other => panic!("expected infeasible γ, got {other:?}"),
+    }
+}
+
+#[test]
+fn named_errors() {
+    let (ap, bp, cp) = worked_example();
+    let (g, _) = disturbance_plant(&ap, &bp, &cp, W0);
+    let opts = HinfOptions::default();
+    // Stable "weight modes": not the non-standard problem.
+    let stable = dmatrix![-1.0, W0; -W0, -1.0];
+    match hinfsyn_nonstandard(&g, 1, 1, &stable, &opts) {
+        Err(Error::AssumptionViolated { which, .. }) => assert_eq!(which, "A_w on the jω axis"),
+        other => panic!("expected jω-axis error, got {other:?}"),
+    }
+    // A_w not square / too large.
+    assert!(matches!(
+        hinfsyn_nonstandard(&g, 1, 1, &DMatrix::zeros(2, 3), &opts),
+        Err(Error::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        hinfsyn_nonstandard(&g, 1, 1, &DMatrix::zeros(9, 9), &opts),
+        Err(Error::DimensionMismatch { .. })
+    ));
+    // Modes on the axis but not those of the plant's weight: the weight's
+    // ±jω₀ are then an unstabilisable mode outside A_w (A1).
+    let wrong = dmatrix![0.0, 3.0; -3.0, 0.0];
+    match hinfsyn_nonstandard_gamma(&g, 1, 1, &wrong, 100.0, &opts) {
+        Err(Error::AssumptionViolated { which, .. }) => assert_eq!(which, "A1"),
+        other => panic!("expected A_w mismatch, got {other:?}"),
+    }
+    // The error-coordinate plant of `build`: modes unobservable from y and
+    // Γ = 0, so no internal model is needed and K = U·K̃ does not apply.
+    let bt = build(true);
+    match hinfsyn_nonstandard_gamma(&bt.plant, 1, 1, &bt.aw, 5.0, &opts) {
+        Err(Error::AssumptionViolated { which, .. }) => assert_eq!(which, "internal model"),
+        other => panic!("expected internal-model error, got {other:?}"),
+    }
+    // ncon/nmeas out of range.
+    assert!(matches!(
+        hinfsyn_nonstandard(&g, 3, 1, &dmatrix![0.0, W0; -W0, 0.0], &opts),
+        Err(Error::InvalidArgument { .. })
+    ));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+    /// Random plants (orders 1–3, possibly unstable) and ω₀ ∈ [1, 30].
+    #[test]
+    fn random_plants(seed in 0u64..10_000, np in 1usize..=3, shift in 0.0..1.0f64, w0 in 1.0..30.0f64) {
+        let p = statespace::testing::random_system(seed, np, 1, 1, statespace::TimeDomain::Continuous);
+        let ap = p.a() + DMatrix::identity(np, np) * shift;
+        let (g, aw) = disturbance_plant(&ap, p.b(), p.c(), w0);
+        let opts = HinfOptions::default();
+        let sol = hinfsyn_nonstandard(&g, 1, 1, &aw, &opts).unwrap();
+        check_solution(&sol, w0, &opts);
+        let loop_ = statespace::lft_lower(&bare_loop_plant(&ap, p.b(), p.c()), &sol.controller, 1, 1).unwrap();
+        prop_assert!(statespace::is_stable(&loop_).unwrap());
+        let t_dy = statespace::evalfr(&loop_, Complex64::new(0.0, w0)).unwrap()[(0, 0)].norm();
+        prop_assert!(t_dy <= 1e-6, "|T_dy(jω0)| = {t_dy:e}");
     }
 }
