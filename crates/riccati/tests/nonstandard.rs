@@ -122,39 +122,67 @@ fn disturbance_plant(
     cp: &DMatrix<f64>,
     w0: f64,
 ) -> (StateSpace, DMatrix<f64>) {
-    let (a_e, eps, rho, eta) = (20.0, 0.05, 0.5, 0.1);
+    disturbance_plant_eps(ap, bp, cp, w0, 0.05)
+}
+
+/// [`disturbance_plant`] for a square m×m plant (one disturbance weight
+/// per input, A_w = diag of m copies of the ±jω₀ block) and a chosen ε.
+fn disturbance_plant_eps(
+    ap: &DMatrix<f64>,
+    bp: &DMatrix<f64>,
+    cp: &DMatrix<f64>,
+    w0: f64,
+    eps: f64,
+) -> (StateSpace, DMatrix<f64>) {
+    let (a_e, rho, eta) = (20.0, 0.5, 0.1);
     let np = ap.nrows();
-    let n = np + 3;
-    let aw = dmatrix![0.0, w0; -w0, 0.0];
-    let bw = dmatrix![0.0; 1.0];
-    let cw = dmatrix![1.0, 0.0];
+    let m = bp.ncols();
+    assert_eq!(cp.nrows(), m);
+    let n = np + 3 * m;
+    let mut aw = DMatrix::zeros(2 * m, 2 * m);
+    let mut bw = DMatrix::zeros(2 * m, m);
+    let mut cw = DMatrix::zeros(m, 2 * m);
+    for i in 0..m {
+        aw.view_mut((2 * i, 2 * i), (2, 2))
+            .copy_from(&dmatrix![0.0, w0; -w0, 0.0]);
+        bw[(2 * i + 1, i)] = 1.0;
+        cw[(i, 2 * i)] = 1.0;
+    }
+    let (xe, xw) = (np, np + m);
     let mut a = DMatrix::zeros(n, n);
     a.view_mut((0, 0), (np, np)).copy_from(ap);
-    a.view_mut((0, np + 1), (np, 2)).copy_from(&(bp * &cw));
-    a.view_mut((np, 0), (1, np)).copy_from(cp);
-    a[(np, np)] = -eps;
-    a.view_mut((np + 1, np + 1), (2, 2)).copy_from(&aw);
-    let mut b = DMatrix::zeros(n, 3);
-    b.view_mut((np + 1, 0), (2, 1)).copy_from(&bw);
-    b.view_mut((0, 2), (np, 1)).copy_from(bp);
-    let mut c = DMatrix::zeros(3, n);
-    c[(0, np)] = a_e;
-    c.view_mut((1, np + 1), (1, 2)).copy_from(&(&cw * rho));
-    c.view_mut((2, 0), (1, np)).copy_from(cp);
-    let d = dmatrix![0.0, 0.0, 0.0; 0.0, 0.0, rho; 0.0, eta, 0.0];
+    a.view_mut((0, xw), (np, 2 * m)).copy_from(&(bp * &cw));
+    a.view_mut((xe, 0), (m, np)).copy_from(cp);
+    a.view_mut((xe, xe), (m, m))
+        .copy_from(&(DMatrix::<f64>::identity(m, m) * -eps));
+    a.view_mut((xw, xw), (2 * m, 2 * m)).copy_from(&aw);
+    let mut b = DMatrix::zeros(n, 3 * m);
+    b.view_mut((xw, 0), (2 * m, m)).copy_from(&bw);
+    b.view_mut((0, 2 * m), (np, m)).copy_from(bp);
+    let mut c = DMatrix::zeros(3 * m, n);
+    c.view_mut((0, xe), (m, m))
+        .copy_from(&(DMatrix::<f64>::identity(m, m) * a_e));
+    c.view_mut((m, xw), (m, 2 * m)).copy_from(&(&cw * rho));
+    c.view_mut((2 * m, 0), (m, np)).copy_from(cp);
+    let mut d = DMatrix::zeros(3 * m, 3 * m);
+    for i in 0..m {
+        d[(m + i, 2 * m + i)] = rho;
+        d[(2 * m + i, m + i)] = eta;
+    }
     (StateSpace::new(a, b, c, d).unwrap(), aw)
 }
 
 /// The bare plant with the disturbance at its input: inputs (d, u),
 /// outputs (y, y) — the first is observed, the second fed to K.
 fn bare_loop_plant(ap: &DMatrix<f64>, bp: &DMatrix<f64>, cp: &DMatrix<f64>) -> StateSpace {
-    let mut b = DMatrix::zeros(ap.nrows(), 2);
-    b.columns_mut(0, 1).copy_from(bp);
-    b.columns_mut(1, 1).copy_from(bp);
-    let mut c = DMatrix::zeros(2, ap.nrows());
-    c.rows_mut(0, 1).copy_from(cp);
-    c.rows_mut(1, 1).copy_from(cp);
-    StateSpace::new(ap.clone(), b, c, DMatrix::zeros(2, 2)).unwrap()
+    let m = bp.ncols();
+    let mut b = DMatrix::zeros(ap.nrows(), 2 * m);
+    b.columns_mut(0, m).copy_from(bp);
+    b.columns_mut(m, m).copy_from(bp);
+    let mut c = DMatrix::zeros(2 * m, ap.nrows());
+    c.rows_mut(0, m).copy_from(cp);
+    c.rows_mut(m, m).copy_from(cp);
+    StateSpace::new(ap.clone(), b, c, DMatrix::zeros(2 * m, 2 * m)).unwrap()
 }
 
 fn worked_example() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
@@ -191,7 +219,7 @@ fn check_solution(sol: &riccati::NonstandardSolution, w0: f64, opts: &HinfOption
         sol.gamma
     );
     // F_l(G, K) = F_l(G̃, K̃) as transfer functions; its only unstable
-    // eigenvalues are the k = 2 weight modes.
+    // eigenvalues are the k weight modes (k = order of U).
     assert!(
         sol.lft_mismatch < 1e-6,
         "lft mismatch {:e}",
@@ -200,7 +228,11 @@ fn check_solution(sol: &riccati::NonstandardSolution, w0: f64, opts: &HinfOption
     assert!(sol.max_re_other < 0.0);
     let ev = statespace::poles(&sol.closed_loop).unwrap();
     let on_axis = ev.iter().filter(|z| !(z.re < -1e-7 * w0)).count();
-    assert_eq!(on_axis, 2, "closed-loop eigenvalues {ev:?}");
+    assert_eq!(
+        on_axis,
+        sol.u_factor.nstates(),
+        "closed-loop eigenvalues {ev:?}"
+    );
     // Seed step 3: pseudo-stabilising X of G = stabilising X∞ of G̃.
     assert!(sol.x_mismatch < 1e-7, "X mismatch {:e}", sol.x_mismatch);
     assert!(sol.x_pseudo.pseudo.xv < 1e-10);
@@ -338,8 +370,44 @@ fn named_errors() {
     ));
 }
 
+/// Two inputs, two outputs, one ±jω₀ weight per input (A_w 4×4 with
+/// repeated eigenvalues, as W_w = w(s)I₂ of seed 001 eq. 39), and the
+/// seed's slow performance weight W_e = 20/(s + 0.001).
+#[test]
+fn mimo_repeated_modes_and_seed_weight() {
+    let ap = dmatrix![-1.0, 0.5, 0.0; 0.0, -2.0, 1.0; 0.3, 0.0, -4.0];
+    let bp = dmatrix![1.0, 0.0; 0.0, 0.0; 0.0, 1.0];
+    let cp = dmatrix![1.0, 0.0, 0.0; 0.0, 1.0, 1.0];
+    let (g, aw) = disturbance_plant_eps(&ap, &bp, &cp, W0, 1e-3);
+    let opts = HinfOptions::default();
+    let sol = hinfsyn_nonstandard(&g, 2, 2, &aw, &opts).unwrap();
+    eprintln!(
+        "MIMO: gamma = {:.6}, K order {}, X mismatch {:.2e}, lft mismatch {:.2e}",
+        sol.gamma,
+        sol.controller.nstates(),
+        sol.x_mismatch,
+        sol.lft_mismatch
+    );
+    check_solution(&sol, W0, &opts);
+    assert_eq!(sol.u_factor.nstates(), 4);
+    // Each ±jω₀ appears twice among the poles of K (one internal model per input).
+    let kp = statespace::poles(&sol.controller).unwrap();
+    let near = kp
+        .iter()
+        .filter(|z| (*z - Complex64::new(0.0, W0)).norm() <= 1e-6 * W0)
+        .count();
+    assert_eq!(near, 2, "poles of K {kp:?}");
+    let loop_ =
+        statespace::lft_lower(&bare_loop_plant(&ap, &bp, &cp), &sol.controller, 2, 2).unwrap();
+    assert!(statespace::is_stable(&loop_).unwrap());
+    let t_dy = statespace::evalfr(&loop_, Complex64::new(0.0, W0))
+        .unwrap()
+        .norm();
+    assert!(t_dy <= 1e-8, "‖T_dy(jω0)‖ = {t_dy:e}");
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(8))]
+    #![proptest_config(ProptestConfig::with_cases(12))]
     /// Random plants (orders 1–3, possibly unstable) and ω₀ ∈ [1, 30].
     #[test]
     fn random_plants(seed in 0u64..10_000, np in 1usize..=3, shift in 0.0..1.0f64, w0 in 1.0..30.0f64) {
