@@ -14,7 +14,10 @@
 //!   Q_p = 1.08 + 1.79·r·√(1 − r)·μ·√(R'/h) − 1.02·r, the tension factor
 //!   x = 1 − (w_b τ_b + (1 − w_b) τ_f)/k̄ (w_b = 0.7), and k̄ = 1.155·σ̄ the
 //!   plane-strain resistance, σ̄ the mean of σ = A(ε₀ + ε)ⁿ over the strain
-//!   interval of the bite (closed form).
+//!   interval of the bite (closed form). Strain is accumulated from the hot
+//!   band H₀: stand 1 receives the hot band itself (entry strain fixed, the
+//!   bite adds (2/√3)·ln(H/h)); downstream stands receive strip strained to
+//!   their actual entry thickness, ε_in = (2/√3)·ln(H₀/H).
 //! * Hitchcock: R' = R·(1 + C·P/(b·Δh)).
 //! * Exit thickness: Newton–Raphson on the pair (h, R') with analytic
 //!   partial derivatives (the flow of seed 003 Fig. 2 solves h by Newton;
@@ -174,6 +177,10 @@ pub struct RollGap {
     a: f64,
     eps0: f64,
     n: f64,
+    /// strain of the strip at the stand entry from the schedule, ε₀ + ε_in
+    e_in: f64,
+    /// (ε₀ + ε_in)^n
+    p_in: f64,
     hot_band: f64,
     wb: f64,
     max_force: f64, // kN
@@ -187,7 +194,7 @@ impl RollGap {
             expected: p.n_stands(),
             got: stand,
         })?;
-        Ok(Self {
+        let mut rg = Self {
             stand,
             radius: s.roll_radius,
             width: p.width,
@@ -197,10 +204,18 @@ impl RollGap {
             a: p.material.strength_coefficient,
             eps0: p.material.prestrain,
             n: p.material.hardening_exponent,
+            e_in: {
+                let e = p.material.prestrain
+                    + STRAIN_FACTOR * (p.schedule.hot_band() / p.schedule.entry(stand)).ln();
+                e.max(p.material.prestrain)
+            },
+            p_in: 0.0,
             hot_band: p.schedule.hot_band(),
             wb: p.back_tension_weight,
             max_force: s.max_force,
-        })
+        };
+        rg.p_in = rg.e_in.powf(rg.n);
+        Ok(rg)
     }
 
     /// Mill modulus K, kN/mm.
@@ -216,8 +231,15 @@ impl RollGap {
     #[inline]
     fn entry_terms(&self, c: &BiteConditions) -> EntryTerms {
         let a = self.a * c.resistance_scale;
-        let e1 = self.eps0 + STRAIN_FACTOR * (self.hot_band / c.entry).ln();
-        let p1 = e1.powf(self.n);
+        // Stand 1 receives the hot band itself: its entry strain is fixed
+        // whatever the entry thickness. Downstream stands receive strip
+        // strained from the hot band H₀ to their actual entry thickness H.
+        let (e1, p1) = if self.stand == 0 {
+            (self.e_in, self.p_in)
+        } else {
+            let e1 = (self.eps0 + STRAIN_FACTOR * (self.hot_band / c.entry).ln()).max(1e-9);
+            (e1, e1.powf(self.n))
+        };
         EntryTerms {
             e1,
             p1,
@@ -243,7 +265,7 @@ impl RollGap {
         let n1 = self.n + 1.0;
         // strains and yield stresses
         let (a, e1, p1, kb) = (et.a, et.e1, et.p1, et.kb);
-        let e2 = self.eps0 + STRAIN_FACTOR * (self.hot_band / h).ln();
+        let e2 = e1 + STRAIN_FACTOR * (hh / h).ln();
         let p2 = e2.powf(self.n); // (ε0+ε2)^n
         let kf = PLANE_STRAIN * a * p2;
         let de = e2 - e1;
@@ -474,7 +496,7 @@ impl RollGap {
                     });
                 }
                 // exit yield stress at the accepted h (the slip is sensitive to it)
-                let e2 = self.eps0 + STRAIN_FACTOR * (self.hot_band / h).ln();
+                let e2 = et.e1 + STRAIN_FACTOR * (hh / h).ln();
                 let kf = PLANE_STRAIN * et.a * e2.powf(self.n);
                 let ev = Eval {
                     p: force_n,
