@@ -134,35 +134,57 @@ fn disturbance_plant_eps(
     w0: f64,
     eps: f64,
 ) -> (StateSpace, DMatrix<f64>) {
+    disturbance_plant_with(
+        ap,
+        bp,
+        cp,
+        &dmatrix![0.0, w0; -w0, 0.0],
+        &dmatrix![0.0; 1.0],
+        &dmatrix![1.0, 0.0],
+        eps,
+    )
+}
+
+/// The same structure for any SISO weight block (A_b, B_b, C_b) per input
+/// (e.g. 1/s: A_b = 0 — a step disturbance and an integrator in K).
+fn disturbance_plant_with(
+    ap: &DMatrix<f64>,
+    bp: &DMatrix<f64>,
+    cp: &DMatrix<f64>,
+    ab: &DMatrix<f64>,
+    bb: &DMatrix<f64>,
+    cb: &DMatrix<f64>,
+    eps: f64,
+) -> (StateSpace, DMatrix<f64>) {
     let (a_e, rho, eta) = (20.0, 0.5, 0.1);
     let np = ap.nrows();
     let m = bp.ncols();
+    let q = ab.nrows();
     assert_eq!(cp.nrows(), m);
-    let n = np + 3 * m;
-    let mut aw = DMatrix::zeros(2 * m, 2 * m);
-    let mut bw = DMatrix::zeros(2 * m, m);
-    let mut cw = DMatrix::zeros(m, 2 * m);
+    let n = np + m + q * m;
+    let mut aw = DMatrix::zeros(q * m, q * m);
+    let mut bw = DMatrix::zeros(q * m, m);
+    let mut cw = DMatrix::zeros(m, q * m);
     for i in 0..m {
-        aw.view_mut((2 * i, 2 * i), (2, 2))
-            .copy_from(&dmatrix![0.0, w0; -w0, 0.0]);
-        bw[(2 * i + 1, i)] = 1.0;
-        cw[(i, 2 * i)] = 1.0;
+        aw.view_mut((q * i, q * i), (q, q)).copy_from(ab);
+        bw.view_mut((q * i, i), (q, 1)).copy_from(bb);
+        cw.view_mut((i, q * i), (1, q)).copy_from(cb);
     }
     let (xe, xw) = (np, np + m);
     let mut a = DMatrix::zeros(n, n);
     a.view_mut((0, 0), (np, np)).copy_from(ap);
-    a.view_mut((0, xw), (np, 2 * m)).copy_from(&(bp * &cw));
+    a.view_mut((0, xw), (np, q * m)).copy_from(&(bp * &cw));
     a.view_mut((xe, 0), (m, np)).copy_from(cp);
     a.view_mut((xe, xe), (m, m))
         .copy_from(&(DMatrix::<f64>::identity(m, m) * -eps));
-    a.view_mut((xw, xw), (2 * m, 2 * m)).copy_from(&aw);
+    a.view_mut((xw, xw), (q * m, q * m)).copy_from(&aw);
     let mut b = DMatrix::zeros(n, 3 * m);
-    b.view_mut((xw, 0), (2 * m, m)).copy_from(&bw);
+    b.view_mut((xw, 0), (q * m, m)).copy_from(&bw);
     b.view_mut((0, 2 * m), (np, m)).copy_from(bp);
     let mut c = DMatrix::zeros(3 * m, n);
     c.view_mut((0, xe), (m, m))
         .copy_from(&(DMatrix::<f64>::identity(m, m) * a_e));
-    c.view_mut((m, xw), (m, 2 * m)).copy_from(&(&cw * rho));
+    c.view_mut((m, xw), (m, q * m)).copy_from(&(&cw * rho));
     c.view_mut((2 * m, 0), (m, np)).copy_from(cp);
     let mut d = DMatrix::zeros(3 * m, 3 * m);
     for i in 0..m {
@@ -203,7 +225,7 @@ fn check_solution(sol: &riccati::NonstandardSolution, w0: f64, opts: &HinfOption
             .map(|z| (z - target).norm())
             .fold(f64::INFINITY, f64::min);
         assert!(
-            d <= 1e-6 * w0,
+            d <= 1e-6 * w0.max(1.0),
             "K has no pole near {target}: distance {d:e}"
         );
     }
@@ -227,7 +249,7 @@ fn check_solution(sol: &riccati::NonstandardSolution, w0: f64, opts: &HinfOption
     );
     assert!(sol.max_re_other < 0.0);
     let ev = statespace::poles(&sol.closed_loop).unwrap();
-    let on_axis = ev.iter().filter(|z| !(z.re < -1e-7 * w0)).count();
+    let on_axis = ev.iter().filter(|z| !(z.re < -1e-7 * w0.max(1.0))).count();
     assert_eq!(
         on_axis,
         sol.u_factor.nstates(),
@@ -404,6 +426,36 @@ fn mimo_repeated_modes_and_seed_weight() {
         .unwrap()
         .norm();
     assert!(t_dy <= 1e-8, "‖T_dy(jω0)‖ = {t_dy:e}");
+}
+
+/// An integrator weight W_w = 1/s (A_w = 0): a step input disturbance is
+/// rejected by integral action in K (a pole of K at 0, T_dy(0) = 0).
+#[test]
+fn integrator_weight_gives_integral_action() {
+    let (ap, bp, cp) = worked_example();
+    let (g, aw) = disturbance_plant_with(
+        &ap,
+        &bp,
+        &cp,
+        &dmatrix![0.0],
+        &dmatrix![1.0],
+        &dmatrix![1.0],
+        0.05,
+    );
+    assert_eq!(aw.shape(), (1, 1));
+    let opts = HinfOptions::default();
+    let sol = hinfsyn_nonstandard(&g, 1, 1, &aw, &opts).unwrap();
+    eprintln!(
+        "integrator: gamma = {:.6}, K order {}",
+        sol.gamma,
+        sol.controller.nstates()
+    );
+    check_solution(&sol, 0.0, &opts);
+    let loop_ =
+        statespace::lft_lower(&bare_loop_plant(&ap, &bp, &cp), &sol.controller, 1, 1).unwrap();
+    assert!(statespace::is_stable(&loop_).unwrap());
+    let dc = statespace::evalfr(&loop_, Complex64::new(0.0, 0.0)).unwrap()[(0, 0)].norm();
+    assert!(dc <= 1e-8, "T_dy(0) = {dc:e}");
 }
 
 proptest! {
