@@ -345,6 +345,7 @@ fn x_of(gt: &StateSpace, ncon: usize, nmeas: usize, gamma: f64) -> Result<DMatri
     Ok(crate::care(gt.a(), gt.b(), &q, &r, Some(&s))?.x)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn finish(
     plant: &StateSpace,
     ncon: usize,
@@ -353,9 +354,13 @@ fn finish(
     evw: &[num_complex::Complex64],
     tr: Transformed,
     sol: crate::HinfSolution,
+    x_at_gamma: Option<NonstandardX>,
 ) -> Result<NonstandardSolution> {
     let gamma = sol.gamma;
-    let x_pseudo = nonstandard_x(plant, ncon, nmeas, aw, gamma)?;
+    let x_pseudo = match x_at_gamma {
+        Some(x) => x,
+        None => nonstandard_x(plant, ncon, nmeas, aw, gamma)?,
+    };
     let xt = x_of(&tr.gt, ncon, nmeas, gamma)?;
     let x_mismatch = (&x_pseudo.pseudo.x - &xt).norm() / xt.norm().max(f64::MIN_POSITIVE);
     let controller = statespace::series(&sol.k, &tr.u)?;
@@ -434,6 +439,24 @@ fn finish(
 /// `plant`: continuous generalised plant, inputs [w; u] (last `ncon`),
 /// outputs [z; y] (last `nmeas`), D₁₁ = 0; `aw`: the k×k jω-axis modes of
 /// the weight (0 < k < n).
+///
+/// ```
+/// use nalgebra::dmatrix;
+/// use riccati::{hinfsyn_nonstandard_gamma, HinfOptions};
+/// use statespace::StateSpace;
+/// // P = 1/(s + 1) with a step input disturbance d = x_w (W_w = 1/s),
+/// // states (x_p, x_e, x_w); z = (x_e, u + d) with W_e = 1/(s + 1), y = x_p + 0.1 w₂.
+/// let a = dmatrix![-1.0, 0.0, 1.0; 1.0, -1.0, 0.0; 0.0, 0.0, 0.0];
+/// let b = dmatrix![0.0, 0.0, 1.0; 0.0, 0.0, 0.0; 1.0, 0.0, 0.0];
+/// let c = dmatrix![0.0, 1.0, 0.0; 0.0, 0.0, 1.0; 1.0, 0.0, 0.0];
+/// let d = dmatrix![0.0, 0.0, 0.0; 0.0, 0.0, 1.0; 0.0, 0.1, 0.0];
+/// let g = StateSpace::new(a, b, c, d).unwrap();
+/// let sol = hinfsyn_nonstandard_gamma(&g, 1, 1, &dmatrix![0.0], 10.0, &HinfOptions::default()).unwrap();
+/// // K = U·K̃ has an integrator (internal model of the step).
+/// let poles = statespace::poles(&sol.controller).unwrap();
+/// assert!(poles.iter().any(|p| p.norm() < 1e-8));
+/// assert!(sol.k_tilde.achieved_norm <= 10.0);
+/// ```
 pub fn hinfsyn_nonstandard_gamma(
     plant: &StateSpace,
     ncon: usize,
@@ -446,7 +469,7 @@ pub fn hinfsyn_nonstandard_gamma(
     let ns = nonstandard_x(plant, ncon, nmeas, aw, gamma)?;
     let tr = transform(plant, ncon, nmeas, &ns)?;
     let sol = crate::hinfsyn_gamma(&tr.gt, ncon, nmeas, gamma, opts)?;
-    finish(plant, ncon, nmeas, aw, &evw, tr, sol)
+    finish(plant, ncon, nmeas, aw, &evw, tr, sol, Some(ns))
 }
 
 /// Non-standard H∞ synthesis with γ bisection ([`crate::hinfsyn`] on G̃;
@@ -496,5 +519,5 @@ pub fn hinfsyn_nonstandard(
     };
     let tr = transform(plant, ncon, nmeas, &ns)?;
     let sol = crate::hinfsyn(&tr.gt, ncon, nmeas, opts)?;
-    finish(plant, ncon, nmeas, aw, &evw, tr, sol)
+    finish(plant, ncon, nmeas, aw, &evw, tr, sol, None)
 }
