@@ -209,7 +209,10 @@ fn lq_factor(mut ht: Mat<f64>) -> DMatrix<f64> {
     use faer::linalg::qr::no_pivoting::factor;
     let (m, n) = ht.shape();
     let size = m.min(n);
-    let par = faer::get_global_parallelism();
+    // Sequential: for these tall-skinny factors rayon gained nothing on 2
+    // cores (examples/timing: median 11.8 vs 13.3 ms MOESP, 23.7 vs 28.1 ms
+    // PO-MOESP under load) and competes with the caller's own threads.
+    let par = faer::Par::Seq;
     let bs = factor::recommended_block_size::<f64>(m, n);
     let mut coeff = Mat::<f64>::zeros(bs, size);
     let mut buf = MemBuffer::new(factor::qr_in_place_scratch::<f64>(
