@@ -475,3 +475,35 @@ proptest! {
         prop_assert!(t_dy <= 1e-6, "|T_dy(jω0)| = {t_dy:e}");
     }
 }
+
+/// Independent check of the optimal γ: move the weight poles into the
+/// left half plane (−δ ± jω₀), where the standard `hinfsyn` applies to G
+/// itself; as δ → 0 its optimum must approach the non-standard one from
+/// below (measured: 13.4242, 15.8808, 15.91251 for δ = 1e-2, 1e-3, 1e-4
+/// against 15.91288).
+#[test]
+fn gamma_is_the_limit_of_damped_weights() {
+    let (ap, bp, cp) = worked_example();
+    let opts = HinfOptions::default();
+    let (g, aw) = disturbance_plant(&ap, &bp, &cp, W0);
+    let g0 = hinfsyn_nonstandard(&g, 1, 1, &aw, &opts).unwrap().gamma;
+    let mut prev = 0.0;
+    for delta in [1e-2, 1e-3, 1e-4] {
+        let (gd, _) = disturbance_plant_with(
+            &ap,
+            &bp,
+            &cp,
+            &dmatrix![-delta, W0; -W0, -delta],
+            &dmatrix![0.0; 1.0],
+            &dmatrix![1.0, 0.0],
+            0.05,
+        );
+        let gd = riccati::hinfsyn(&gd, 1, 1, &opts).unwrap().gamma;
+        assert!(
+            gd > prev && gd <= g0 * (1.0 + 2.0 * opts.gamma_tol),
+            "δ = {delta}: γ = {gd} vs {g0}"
+        );
+        prev = gd;
+    }
+    assert!((g0 - prev).abs() <= 1e-4 * g0, "δ = 1e-4: {prev} vs {g0}");
+}
