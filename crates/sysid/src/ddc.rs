@@ -460,9 +460,13 @@ impl DdcGains {
             gamma,
             lambda,
         } = tuning;
-        if !(beta > 0.0 && beta <= 1.0)
-            || !(gamma > 0.0 && gamma < 1.0)
-            || !(0.0..1.0).contains(&lambda)
+        // Range tests reject NaN too.
+        let ok = beta > 0.0
+            && beta <= 1.0
+            && gamma > 0.0
+            && gamma < 1.0
+            && (0.0..1.0).contains(&lambda);
+        if !ok
         {
             return Err(Error::InvalidArgument {
                 what: "tuning",
@@ -694,7 +698,7 @@ impl FtscController {
             g[i] = yn[i] - if i > 0 { yn[i - 1] } else { 0.0 };
         }
         let p = (1.0 - yn[n - 1]) / (1.0 - yn[n - 2]);
-        if !(p >= 0.0 && p < 1.0) {
+        if !(0.0..1.0).contains(&p) {
             return Err(Error::BadStepResponse {
                 detail: format!("tail ratio p = {p} not in [0, 1)"),
             });

@@ -46,7 +46,7 @@ fn target_step(m: &DdcModel, t: DdcTuning, n: usize) -> Vec<f64> {
     for k in 0..n {
         let mut s = if k >= 1 { t.lambda * y[k - 1] } else { 0.0 };
         for (i, c) in num.iter().enumerate() {
-            if k >= 1 + i {
+            if k > i {
                 s += c; // unit step reference
             }
         }
@@ -146,7 +146,7 @@ fn disturbance_is_rejected_like_eq_12() {
             s -= l * gm * yt[k - 2];
         }
         for (i, c) in num.iter().enumerate() {
-            if k >= 1 + i {
+            if k > i {
                 s += c;
             }
         }
