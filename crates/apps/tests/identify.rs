@@ -38,6 +38,14 @@ fn mill_experiment_gives_order_2_and_h1_fit_above_90_percent() {
         "weight.pole",
         "weight.zero",
         "weight.peak_sigma",
+        "tension.delay_s",
+        "tension.delayed_share",
+        "identification_samples",
+        "window.fit_percent_h1",
+        "window.fit_percent_tau",
+        "order3.fit_percent_h1",
+        "order3.window.fit_percent_h1",
+        "order3.window.fit_percent_tau",
     ] {
         println!("{k} = {}", g(k));
     }
@@ -54,10 +62,26 @@ fn mill_experiment_gives_order_2_and_h1_fit_above_90_percent() {
     // The tension is dominated by the delayed stand-2 reaction: reported, and worse.
     let ft = g("fit_percent_tau");
     assert!(ft.is_finite() && ft < fit, "tension fit {ft}");
-    // Models from perturbed records still reproduce the nominal Δh₁ closely.
-    assert!(g("disturbed.max_error_mm") < 0.1);
-    // (the parameter-varied model differs from the nominal by design: reported, not bounded)
-    assert!(g("varied.max_error_mm").is_finite());
+    // ... because most of the gap-to-tension gain arrives after the 1.8 s
+    // transport delay to stand 2 (4.5 m at 2.5 m/s).
+    assert!(
+        (g("tension.delay_s") - 1.8).abs() < 0.05,
+        "{}",
+        g("tension.delay_s")
+    );
+    assert!(
+        g("tension.delayed_share") > 0.8,
+        "{}",
+        g("tension.delayed_share")
+    );
+    // Inside the delay-free window the local stand-1 dynamics are order 3
+    // (gap servo, speed actuator, tension) and reproduce both outputs.
+    assert!(g("order3.window.fit_percent_h1") > 97.0);
+    assert!(g("order3.window.fit_percent_tau") > 95.0);
+    assert!(g("window.fit_percent_tau") > 60.0);
+    // Models from the (short) perturbed records: reported, within 0.3 mm.
+    assert!(g("disturbed.max_error_mm") < 0.3);
+    assert!(g("varied.max_error_mm") < 0.3);
     // Weight W_m(z) = K(z − z₀)/(z − p₀): stable, minimum phase, bounds σ̄.
     assert!(g("weight.pole") >= 0.0 && g("weight.pole") < 1.0);
     assert!(g("weight.zero").abs() <= 1.0);

@@ -11,30 +11,34 @@
 //! validated on a second experiment with another M-sequence that was not
 //! used for identification.
 //!
-//! What the data show: a stand-1 gap step moves Δh₁ within 0.2 s (gap
-//! servo, 30 ms) and Δτ_b2 by −0.015 kgf/mm² per 0.05 mm; 1.84 s later
-//! (4.5 m at the stand-1 exit speed, 920 samples) the thicker strip enters
-//! stand 2, whose entry speed drops by mass flow, and Δτ_b2 moves by another
-//! −0.18: about 92 % of the gap-to-tension gain arrives through this
-//! transport delay, and it changes Δh₁ by only 4 %. The roll-speed channel
-//! acts on the tension directly (−0.53 per 20 mm/s, T_v = 0.1 s). No model
-//! with 20 block rows (40 ms horizon) and a few states can represent a
-//! 920-sample delay, so for the identification the delayed part of Δτ_b2 is
-//! an input-correlated, strongly coloured output disturbance. With ordinary
-//! MOESP on unit-RMS channels it dominates L22 (no singular-value gap, a
-//! biased A); hence the study (i) uses PO-MOESP, whose past-data
-//! instruments are consistent under coloured output disturbances, and (ii)
-//! weights Δτ_b2 by 0.1 after RMS scaling, because only about a quarter of
-//! its RMS is explainable by any low-order model. The record stays an
-//! experiment on the full nonlinear mill (no tension frozen, delays
-//! active). Then the gap rule picks order 2 (poles ≈ 0.936 = gap servo and
-//! ≈ 0.975 = speed actuator with the tension loop) and Δh₁ is reproduced
-//! on a second M-sequence with fit ≥ 90 %; the tension fit stays low
-//! (≈ 28 %) at any order, because its dominant component is the delayed one.
+//! What the data show: a stand-1 gap step of 0.05 mm moves Δh₁ within
+//! 0.2 s (gap servo, 30 ms) and Δτ_b2 by −0.015 kgf/mm²; 1.8 s later (4.5 m
+//! at the stand-1 exit speed of 2.5 m/s, 900 samples) the thicker strip
+//! enters stand 2, whose entry speed drops by mass flow, and Δτ_b2 moves by
+//! another −0.40 (and Δh₁ by a further 8 %); a third change follows when
+//! the strip reaches stand 3. About 96 % of the gap-to-tension gain arrives
+//! through these transport delays. No model with a Hankel horizon of tens of
+//! ms and a few states represents a 900-sample delay, so over a 12 s record
+//! the delayed part is an input-correlated, coloured output component that
+//! dominates the singular values (no gap; ordinary MOESP on the whole record
+//! gives 57 % Δh₁ fit at order 2, PO-MOESP and output weighting reach only
+//! 88–90 % with the gap rule picking order 1). Before the first strip rolled
+//! during the experiment reaches stand 2, stand 2's entry thickness is still
+//! the set-up value: that window is exactly the single-stand situation of
+//! seed 003's model. Identified there (MOESP, 40 block rows), the local
+//! dynamics are order 3 (poles ≈ 0.936 gap servo, ≈ 0.980 speed actuator
+//! T_v = 0.1 s, ≈ 0.69 tension loop, 5 ms) and reproduce both outputs to
+//! ≈ 99 %; the singular values 126, 73, 3.8, 0.6 show the gap after order 2
+//! (the fast tension pole is nearly static at 2 ms), which is the paper's
+//! order-2 nominal model. Validated on the whole second 12 s record (delays
+//! included) it reproduces Δh₁ with NRMSE fit ≈ 92 %; the tension fit on
+//! the whole record stays ≈ 10 % at any order, because its dominant
+//! component is the delayed one the stand-1 model leaves out by definition
+//! (≈ 74 % inside the delay-free window). The record is an experiment on
+//! the full nonlinear mill: nothing is frozen and the delays are active.
 //!
-//! `ctx.quick` keeps the full 12 s record: the study takes about a second,
-//! and a shorter record would cut the delayed tension response that the
-//! paper keeps on purpose.
+//! `ctx.quick` keeps the full 12 s records: the study takes about a second,
+//! and the validation is meant to include the delayed responses.
 //!
 //! The real-data path (`--data`) identifies from a CSV file instead.
 //!
@@ -44,6 +48,13 @@
 //! `max_error_mm` (Δh₁ on validation data), `max_error_tau`,
 //! `disturbed.max_error_mm`, `varied.max_error_mm` (models identified from
 //! the perturbed records against the nominal output, seed 003 Figs. 16–19),
+//! `tension.delay_s`, `tension.delayed_share` (share of the gap-to-tension
+//! step gain that arrives after the stand-1-to-2 transport delay),
+//! `identification_samples` (the delay-free window), `window.fit_percent_h1`,
+//! `window.fit_percent_tau` (validation on the window of the second record),
+//! `order3.fit_percent_h1`, `order3.fit_percent_tau`,
+//! `order3.window.fit_percent_h1`, `order3.window.fit_percent_tau` (the
+//! order-3 model of the same window),
 //! `weight.gain`, `weight.zero`, `weight.pole`, `weight.peak_sigma`
 //! (multiplicative error of the parameter-varied model and its first-order
 //! weight, eqs. 17–19).
@@ -77,15 +88,21 @@ pub struct Tuning {
     pub degree: usize,
     /// LFSR degree of the validation record (10, a different sequence).
     pub validation_degree: usize,
-    /// MOESP block rows (20).
+    /// MOESP block rows (40: an 80 ms horizon spans the gap servo and most
+    /// of the speed actuator's rise).
     pub block_rows: usize,
     /// Largest order considered by the singular-value gap (8).
     pub max_order: usize,
     /// PO-MOESP (past inputs and outputs as instruments) instead of ordinary
-    /// MOESP (true: the delayed tension reaction is a coloured disturbance).
+    /// MOESP (false: in the delay-free window the data are noise-free).
     pub past_outputs: bool,
-    /// Weight of Δτ_b2 relative to Δh₁ after unit-RMS scaling (0.1).
+    /// Weight of Δτ_b2 relative to Δh₁ after unit-RMS scaling (1).
     pub tension_weight: f64,
+    /// Identify on the part of the record before the first strip rolled
+    /// during the experiment reaches stand 2 (true): there stand 2's entry
+    /// thickness is still the set-up value, as the single-stand model of
+    /// seed 003 assumes; validation always uses the whole second record.
+    pub delay_free_window: bool,
 }
 
 impl Default for Tuning {
@@ -98,10 +115,11 @@ impl Default for Tuning {
             clock_period: 3,
             degree: 11,
             validation_degree: 10,
-            block_rows: 20,
+            block_rows: 40,
             max_order: 8,
-            past_outputs: true,
-            tension_weight: 0.1,
+            past_outputs: false,
+            tension_weight: 1.0,
+            delay_free_window: true,
         }
     }
 }
@@ -256,17 +274,59 @@ pub fn run_with(ctx: &Context, args: &Args) -> Result<StudyOutput> {
     let n = tu.samples;
     let u = excitation(&tu, tu.degree, n)?;
     let nominal = experiment(p, &u, tu.ts, &Disturbances::default())?;
+
+    // What the tension reacts to: a gap step, the direct response and the one
+    // that arrives when the changed strip reaches stand 2.
+    let delay_s = p.stand_distance
+        / millmodel::OperatingPoint::with_settings(p, &SimSettings::default().newton)?.stands[0]
+            .exit_speed;
+    let delay_k = (delay_s / tu.ts).round() as usize;
+    // Identification window: up to 10 samples before the delayed reaction.
+    let win = if tu.delay_free_window {
+        delay_k.saturating_sub(10).min(n)
+    } else {
+        n
+    };
+    let head = |m: &DMatrix<f64>| m.rows(0, win).into_owned();
     let mut opts = MoespOptions::new(tu.block_rows, tu.ts).max_order(tu.max_order);
     if let Some(o) = args.order {
         opts = opts.order(o);
     }
-    let id = identify_scaled(&nominal.u, &nominal.y, &w, tu.past_outputs, &opts)?;
+    let id = identify_scaled(
+        &head(&nominal.u),
+        &head(&nominal.y),
+        &w,
+        tu.past_outputs,
+        &opts,
+    )?;
     let model = id.model.clone();
+    // The order-3 model of the same window (gap servo, speed actuator, tension).
+    let id3 = identify_scaled(
+        &head(&nominal.u),
+        &head(&nominal.y),
+        &w,
+        tu.past_outputs,
+        &MoespOptions::new(tu.block_rows, tu.ts).order(3),
+    )?;
+    let nstep = 2 * delay_k + 250;
+    let step_gap = 0.05;
+    let ustep = DMatrix::from_fn(nstep, 2, |_, j| if j == 0 { step_gap } else { 0.0 });
+    let step = experiment(p, &ustep, tu.ts, &Disturbances::default())?;
+    let tau_direct = step.y[(delay_k.saturating_sub(10), 1)];
+    let tau_total = step.y[(nstep - 1, 1)];
+    let delayed_share = if tau_total != 0.0 {
+        (tau_total - tau_direct) / tau_total
+    } else {
+        0.0
+    };
 
     // Validation on a record the identification did not see.
     let uv = excitation(&tu, tu.validation_degree, n)?;
     let valid = experiment(p, &uv, tu.ts, &Disturbances::default())?;
     let cmp = compare(&model, &valid.u, &valid.y, None)?;
+    let cmp_w = compare(&model, &head(&valid.u), &head(&valid.y), None)?;
+    let cmp3 = compare(&id3.model, &valid.u, &valid.y, None)?;
+    let cmp3_w = compare(&id3.model, &head(&valid.u), &head(&valid.y), None)?;
 
     // Multiplicative error of the parameter-varied model (eq. 17) and its
     // first-order weight (eqs. 18–19), below the Nyquist frequency.
@@ -286,8 +346,20 @@ pub fn run_with(ctx: &Context, args: &Args) -> Result<StudyOutput> {
     var.noise = Default::default();
     let varied = experiment(p, &u, tu.ts, &var)?;
     let fixed = MoespOptions::new(tu.block_rows, tu.ts).order(id.order);
-    let id_d = identify_scaled(&disturbed.u, &disturbed.y, &w, tu.past_outputs, &fixed)?;
-    let id_v = identify_scaled(&varied.u, &varied.y, &w, tu.past_outputs, &fixed)?;
+    let id_d = identify_scaled(
+        &head(&disturbed.u),
+        &head(&disturbed.y),
+        &w,
+        tu.past_outputs,
+        &fixed,
+    )?;
+    let id_v = identify_scaled(
+        &head(&varied.u),
+        &head(&varied.y),
+        &w,
+        tu.past_outputs,
+        &fixed,
+    )?;
     let cmp_d = compare(&id_d.model, &nominal.u, &nominal.y, None)?;
     let cmp_v = compare(&id_v.model, &nominal.u, &nominal.y, None)?;
 
@@ -297,18 +369,26 @@ pub fn run_with(ctx: &Context, args: &Args) -> Result<StudyOutput> {
     let wfit = fit_weight(&grid, &sigma, tu.ts)?;
     out.section.summary = format!(
         "M-sequence experiment on the nonlinear mill: stand-1 gap ±{} mm and roll speed ±{} mm/s, \
-         {} samples at {} ms; {} with {} block rows on unit-RMS channels (Δτ_b2 weighted {}), order {} from \
-         the singular-value gap. Validation on a second M-sequence (degree {}) not used for identification: \
-         NRMSE fit {:.1} % for Δh₁ (largest error {:.4} mm) and {:.1} % for Δτ_b2. The tension cannot be fitted \
-         by a low-order model: about 92 % of the gap-to-tension gain arrives 1.84 s (920 samples) late, when the \
-         changed strip reaches stand 2 and its entry speed changes by mass flow, a transport delay no 2-state model \
-         with a 40 ms Hankel horizon represents; Δh₁, which the paper validates (Figs. 14–15), is hardly affected by \
-         it. The reported fit is the Δh₁ fit. The paper's identified matrices (eq. 14) belong to its mill; ours \
-         differ in the digits but share the order and the structure.",
+         {} samples at {} ms. {:.0} % of the gap-to-tension gain arrives {:.2} s ({} samples) late, when the changed \
+         strip reaches stand 2 and its entry speed changes by mass flow: over the whole record this delayed part \
+         dominates the tension and hides any singular-value gap. Identification therefore uses the first {} samples, \
+         before the strip rolled during the experiment reaches stand 2 (the single-stand situation of the paper's \
+         model): {} with {} block rows on unit-RMS channels (Δτ_b2 weighted {}), order {} from the singular-value \
+         gap. Validation on the whole second M-sequence record (degree {}, delays included), not used for \
+         identification: NRMSE fit {:.1} % for Δh₁ (largest error {:.4} mm), the output the paper validates \
+         (Figs. 14–15), and {:.1} % for Δτ_b2, whose delayed component a stand-1 model leaves out by definition \
+         ({:.1} % on the delay-free window). The order-3 model of the same window (gap servo, speed actuator, \
+         tension loop) fits {:.1} % / {:.1} % on the window and {:.1} % (Δh₁) on the whole record. The reported fit \
+         is the Δh₁ fit. The paper's identified matrices (eq. 14) belong to its mill; ours differ in the digits \
+         but share the order and the structure.",
         tu.gap_amplitude,
         tu.speed_amplitude,
         n,
         tu.ts * 1e3,
+        100.0 * delayed_share,
+        delay_s,
+        delay_k,
+        win,
         if tu.past_outputs { "PO-MOESP" } else { "MOESP" },
         tu.block_rows,
         tu.tension_weight,
@@ -317,7 +397,22 @@ pub fn run_with(ctx: &Context, args: &Args) -> Result<StudyOutput> {
         cmp.fit[0],
         cmp.max_abs_error[0],
         cmp.fit[1],
+        cmp_w.fit[1],
+        cmp3_w.fit[0],
+        cmp3_w.fit[1],
+        cmp3.fit[0],
     );
+    out.metrics.num("tension.delay_s", delay_s)?;
+    out.metrics.num("identification_samples", win as f64)?;
+    out.metrics.num("window.fit_percent_h1", cmp_w.fit[0])?;
+    out.metrics.num("window.fit_percent_tau", cmp_w.fit[1])?;
+    out.metrics.num("order3.fit_percent_h1", cmp3.fit[0])?;
+    out.metrics.num("order3.fit_percent_tau", cmp3.fit[1])?;
+    out.metrics
+        .num("order3.window.fit_percent_h1", cmp3_w.fit[0])?;
+    out.metrics
+        .num("order3.window.fit_percent_tau", cmp3_w.fit[1])?;
+    out.metrics.num("tension.delayed_share", delayed_share)?;
     out.compare(
         S,
         "order",
@@ -467,6 +562,19 @@ pub fn run_with(ctx: &Context, args: &Args) -> Result<StudyOutput> {
         &fig,
         "Singular values of R22: the gap chooses the order.",
     )?);
+    let ts_step: Vec<f64> = (0..nstep).map(|k| k as f64 * tu.ts).collect();
+    let fig = Figure::new(
+        &format!("Gap step {step_gap} mm: stand-1 exit thickness and inter-stand tension"),
+        "time (s)",
+        "Δh₁ (mm ×10) / Δτ_b2 (kgf/mm²)",
+    )
+    .with(Series::new(
+        "Δh₁ ×10 (mm)",
+        ts_step.clone(),
+        col(&step.y, 0).iter().map(|v| 10.0 * v).collect(),
+    ))
+    .with(Series::new("Δτ_b2 (kgf/mm²)", ts_step, col(&step.y, 1)));
+    out.section.figures.push(ctx.figure(S, "gap_step.svg", &fig, "Why the tension is not a low-order output: after the direct response the tension moves again when the thicker strip reaches stand 2 (transport delay).")?);
     let lw: Vec<f64> = grid.iter().map(|x| x.log10()).collect();
     let wmag: Vec<f64> = grid
         .iter()
