@@ -20,7 +20,7 @@
 //! through these transport delays. No model with a Hankel horizon of tens of
 //! ms and a few states represents a 900-sample delay, so over a 12 s record
 //! the delayed part is an input-correlated, coloured output component that
-//! dominates the singular values (no gap; ordinary MOESP on the whole record
+//! dominates the singular values (no gap; with 20 block rows, ordinary MOESP on the whole record
 //! gives 57 % Δh₁ fit at order 2, PO-MOESP and output weighting reach only
 //! 88–90 % with the gap rule picking order 1). Before the first strip rolled
 //! during the experiment reaches stand 2, stand 2's entry thickness is still
@@ -564,7 +564,7 @@ pub fn run_with(ctx: &Context, args: &Args) -> Result<StudyOutput> {
     )?);
     let ts_step: Vec<f64> = (0..nstep).map(|k| k as f64 * tu.ts).collect();
     let fig = Figure::new(
-        &format!("Gap step {step_gap} mm: stand-1 exit thickness and inter-stand tension"),
+        format!("Gap step {step_gap} mm: stand-1 exit thickness and inter-stand tension"),
         "time (s)",
         "Δh₁ (mm ×10) / Δτ_b2 (kgf/mm²)",
     )
