@@ -22,6 +22,8 @@ pub struct Config {
     pub mill: millmodel::MillParams,
     /// Seed 004: DDC.
     pub ddc: crate::studies::ddc::Tuning,
+    /// Seed 003: MOESP identification.
+    pub identify: crate::studies::identify::Tuning,
 }
 
 /// Errors of configuration files.

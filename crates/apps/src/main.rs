@@ -35,6 +35,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Seed 003: M-sequence experiment and MOESP identification (or real data).
+    Identify(studies::identify::Args),
     /// Seed 004: DDC vs finite-time-settling control on three processes.
     Ddc,
     /// Every study, one HTML page (index.html) and one metrics.json.
@@ -70,6 +72,9 @@ fn run(cli: Cli) -> Result<()> {
     };
     std::fs::create_dir_all(&ctx.out_dir).map_err(apps::io_err(&ctx.out_dir))?;
     match cli.command {
+        Command::Identify(a) => {
+            finish(&ctx, "identify", studies::identify::run_with(&ctx, &a)?).map(|_| ())
+        }
         Command::Ddc => finish(&ctx, "ddc", studies::ddc::run(&ctx)?).map(|_| ()),
         Command::Report => {
             let path = apps::run_report(&ctx)?;

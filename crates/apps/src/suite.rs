@@ -9,7 +9,10 @@ use std::path::PathBuf;
 pub type StudyFn = fn(&Context) -> Result<StudyOutput>;
 
 /// The studies of the report, in the order of the page.
-pub const STUDIES: [(&str, StudyFn); 1] = [("ddc", studies::ddc::run)];
+pub const STUDIES: [(&str, StudyFn); 2] = [
+    ("identify", studies::identify::run),
+    ("ddc", studies::ddc::run),
+];
 
 /// Runs every study, writes `<out>/metrics.json` and `<out>/index.html`, and
 /// returns the path of the page.

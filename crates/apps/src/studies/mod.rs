@@ -6,3 +6,4 @@
 //! `<out>/<study>/` and returns metrics and a report section.
 
 pub mod ddc;
+pub mod identify;
