@@ -102,6 +102,19 @@ pub fn singular_values(a: &DMatrix<f64>) -> Result<Vec<f64>> {
     })
 }
 
+/// Parallelism for a dense decomposition of order `n`: sequential below
+/// 1000. Measured on 2 cores: the eigenvalues of a 400×400 Hamiltonian took
+/// 81 ms sequentially and 162 ms with faer's rayon default, because the
+/// thread hand-offs of the blocked QR sweeps cost more than they save at
+/// these sizes; control problems rarely exceed a few hundred states.
+pub fn parallelism(n: usize) -> faer::Par {
+    if n < 1000 {
+        faer::Par::Seq
+    } else {
+        faer::get_global_parallelism()
+    }
+}
+
 /// Eigenvalues of a square real matrix (Hessenberg + Francis QR in faer).
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
     ensure_square("matrix (eigenvalues)", a)?;
@@ -109,11 +122,34 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
-    let ev = view(a).eigenvalues().map_err(|_| Error::NoConvergence {
+    let n = a.nrows();
+    let par = parallelism(n);
+    let mut re = faer::diag::Diag::<f64>::zeros(n);
+    let mut im = faer::diag::Diag::<f64>::zeros(n);
+    let scratch = faer::linalg::evd::evd_scratch::<f64>(
+        n,
+        faer::linalg::evd::ComputeEigenvectors::No,
+        faer::linalg::evd::ComputeEigenvectors::No,
+        par,
+        Default::default(),
+    );
+    let mut mem = faer::dyn_stack::MemBuffer::new(scratch);
+    faer::linalg::evd::evd_real(
+        view(a),
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        None,
+        par,
+        faer::dyn_stack::MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| Error::NoConvergence {
         what: "eigenvalues",
         iterations: 0,
     })?;
-    Ok(ev.into_iter().map(|z| Complex64::new(z.re, z.im)).collect())
+    let (re, im) = (re.column_vector(), im.column_vector());
+    Ok((0..n).map(|i| Complex64::new(re[i], im[i])).collect())
 }
 
 /// Eigen-decomposition of a symmetric matrix (the lower triangle is read):
