@@ -461,13 +461,9 @@ impl DdcGains {
             lambda,
         } = tuning;
         // Range tests reject NaN too.
-        let ok = beta > 0.0
-            && beta <= 1.0
-            && gamma > 0.0
-            && gamma < 1.0
-            && (0.0..1.0).contains(&lambda);
-        if !ok
-        {
+        let ok =
+            beta > 0.0 && beta <= 1.0 && gamma > 0.0 && gamma < 1.0 && (0.0..1.0).contains(&lambda);
+        if !ok {
             return Err(Error::InvalidArgument {
                 what: "tuning",
                 detail: format!("need 0 < β ≤ 1, 0 < γ < 1, 0 ≤ λ < 1; got β = {beta}, γ = {gamma}, λ = {lambda}"),
