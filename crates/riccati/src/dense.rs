@@ -65,19 +65,7 @@ pub(crate) fn lu_solve(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (DMatrix<f64>, f64
         return (b.clone(), 1.0);
     }
     let lu = view(a).partial_piv_lu();
-    let u = lu.U();
-    let mut lo = f64::INFINITY;
-    let mut hi = 0.0f64;
-    for i in 0..n {
-        let d = u[(i, i)].abs();
-        lo = lo.min(d);
-        hi = hi.max(d);
-    }
-    let rc = if hi == 0.0 || !hi.is_finite() || !lo.is_finite() {
-        0.0
-    } else {
-        lo / hi
-    };
+    let rc = statespace::linalg::lu_rcond(lu.U());
     let mut x = b.clone();
     if rc > 0.0 {
         lu.solve_in_place(view_mut(&mut x));

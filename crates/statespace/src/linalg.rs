@@ -215,8 +215,9 @@ pub fn inverse(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     Ok(to_nalgebra(lu.inverse().as_ref()))
 }
 
-/// Cheap reciprocal-condition indicator from the U factor: min|u_ii| / max|u_ii|.
-fn lu_rcond(u: MatRef<'_, f64>) -> f64 {
+/// Cheap reciprocal-condition indicator from the U factor of an LU
+/// factorisation: min|u_ii| / max|u_ii| (0 when singular or non-finite).
+pub fn lu_rcond(u: MatRef<'_, f64>) -> f64 {
     let n = u.nrows().min(u.ncols());
     let mut lo = f64::INFINITY;
     let mut hi = 0.0f64;
@@ -225,7 +226,7 @@ fn lu_rcond(u: MatRef<'_, f64>) -> f64 {
         lo = lo.min(d);
         hi = hi.max(d);
     }
-    if hi == 0.0 || !hi.is_finite() {
+    if hi == 0.0 || !hi.is_finite() || !lo.is_finite() {
         0.0
     } else {
         lo / hi
